@@ -1,0 +1,54 @@
+//! Figures composed of rendered panels.
+
+use image::{Rgba, RgbaImage};
+
+use crate::text;
+
+/// Space in pixels around and between panels.
+pub const GAP: u32 = 8;
+
+/// Height in pixels of the label band above each panel of cell height `cell_height`.
+pub fn label_height(cell_height: u32) -> u32 {
+    (cell_height / 12).clamp(16, 48)
+}
+
+/// Pixel size of [`evolution`]'s figure for `count` panels of at most `panel` (width, height)
+/// laid out in `columns` columns: `columns` is clamped to `1..=count`, and each cell is a
+/// label band of [`label_height`] above a panel, with [`GAP`] around every cell.
+pub fn evolution_size(panel: (u32, u32), count: usize, columns: u32) -> (u32, u32) {
+    let count = u32::try_from(count).unwrap_or(u32::MAX);
+    let columns = columns.clamp(1, count.max(1));
+    let rows = count.div_ceil(columns);
+    let (w, h) = panel;
+    (
+        columns * w + (columns + 1) * GAP,
+        rows * (h + label_height(h)) + (rows + 1) * GAP,
+    )
+}
+
+/// Composes `panels` (label, image), row by row in `columns` columns, on a white figure; each
+/// label (e.g. `"(a) t = 0.00 s"`) is written above its panel. Panels of different sizes sit
+/// top-left in cells of the largest size; the figure's size is [`evolution_size`].
+pub fn evolution(panels: &[(String, RgbaImage)], columns: u32) -> RgbaImage {
+    let cell_w = panels.iter().map(|(_, p)| p.width()).max().unwrap_or(0);
+    let cell_h = panels.iter().map(|(_, p)| p.height()).max().unwrap_or(0);
+    let columns = columns.clamp(1, (panels.len() as u32).max(1));
+    let (w, h) = evolution_size((cell_w, cell_h), panels.len(), columns);
+    let mut figure = RgbaImage::from_pixel(w, h, Rgba([255, 255, 255, 255]));
+    let band = label_height(cell_h);
+    let size = 0.75 * band as f32;
+    for (i, (label, panel)) in (0u32..).zip(panels) {
+        let x = GAP + (i % columns) * (cell_w + GAP);
+        let y = GAP + (i / columns) * (cell_h + band + GAP);
+        text::draw(
+            &mut figure,
+            label,
+            x as f32,
+            y as f32 + 0.5 * (band as f32 - size),
+            size,
+            [0.0, 0.0, 0.0, 1.0],
+        );
+        image::imageops::overlay(&mut figure, panel, i64::from(x), i64::from(y + band));
+    }
+    figure
+}

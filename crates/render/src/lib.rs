@@ -1,0 +1,236 @@
+//! Off-screen rendering of granular frames to PNG.
+//!
+//! `talus-render` knows nothing of the physics engine: a [`Frame`] is plain data (grains,
+//! segments, triangles, labels) and [`Renderer::render`] turns it into an [`image::RgbaImage`]
+//! with `wgpu`, on a GPU or on Mesa's CPU drivers (lavapipe, llvmpipe) with no display.
+//!
+//! - 2D ([`Camera::Ortho2d`]): grains are anti-aliased discs, drawn as instanced quads whose
+//!   coverage is computed in the fragment shader.
+//! - 3D ([`Camera::Perspective`], [`Camera::CutAway`]): grains are ray-cast sphere impostors that
+//!   write their true depth, so touching and overlapping spheres intersect correctly.
+//! - Segments (force network, bridges, wall outlines) are instanced quads of a width in world
+//!   units; triangles (3D walls) are drawn semi-transparent on top.
+//! - Labels and the scale bar are rasterised on the CPU after read-back with the embedded DejaVu
+//!   font, so no system font is ever needed.
+//!
+//! [`figure`] composes rendered panels into a labelled figure, [`plot`] draws line plots and
+//! [`palette`] holds the colours of the figures.
+
+#![warn(missing_docs)]
+
+pub mod figure;
+mod overlay;
+pub mod palette;
+pub mod plot;
+mod renderer;
+mod text;
+mod view;
+
+use std::io::Write;
+use std::path::Path;
+
+pub use renderer::{Backend, Renderer, RendererOptions};
+
+/// Everything drawn in one image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Background colour, linear RGBA.
+    pub background: [f32; 4],
+    /// How the world is projected onto the image.
+    pub camera: Camera,
+    /// Grains: discs with [`Camera::Ortho2d`], spheres with the 3D cameras.
+    pub grains: Vec<Grain>,
+    /// Segments drawn over the grains: force network, capillary bridges, 2D wall outlines.
+    pub segments: Vec<Segment>,
+    /// Triangles drawn semi-transparent over everything else (3D wall geometry); may be empty.
+    pub triangles: Vec<Triangle>,
+    /// Text in pixel coordinates (time stamp, angles...).
+    pub labels: Vec<Label>,
+    /// A bar of a given world length with its label, in the bottom-left corner.
+    pub scale_bar: Option<ScaleBar>,
+}
+
+/// A grain: a disc in 2D (`center[2] = 0`), a sphere in 3D.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Grain {
+    /// Centre in world units.
+    pub center: [f32; 3],
+    /// Radius in world units.
+    pub radius: f32,
+    /// Linear RGBA colour.
+    pub color: [f32; 4],
+}
+
+/// A straight band from `a` to `b`, facing the camera.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Segment {
+    /// First end, world units.
+    pub a: [f32; 3],
+    /// Second end, world units.
+    pub b: [f32; 3],
+    /// Width in world units; bands thinner than a pixel are drawn one pixel wide and fainter.
+    pub width: f32,
+    /// Linear RGBA colour.
+    pub color: [f32; 4],
+}
+
+/// A triangle of wall geometry, drawn with its colour's alpha over the grains.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Triangle {
+    /// Corners in world units.
+    pub p: [[f32; 3]; 3],
+    /// Linear RGBA colour; alpha below one makes the wall see-through.
+    pub color: [f32; 4],
+}
+
+/// A line of text drawn on the finished image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label {
+    /// The text (one line).
+    pub text: String,
+    /// Left edge in pixels from the image's left.
+    pub x: f32,
+    /// Top edge in pixels from the image's top.
+    pub y: f32,
+    /// Font size (line height) in pixels.
+    pub size: f32,
+    /// Linear RGBA colour.
+    pub color: [f32; 4],
+}
+
+/// A scale bar in the bottom-left corner of the image.
+///
+/// In perspective views its length holds at the distance of the camera's target.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScaleBar {
+    /// Length of the bar in world units.
+    pub length: f32,
+    /// Text written above the bar, e.g. `"1 cm"`.
+    pub label: String,
+}
+
+/// How the world is projected onto the image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Camera {
+    /// 2D orthographic view of the x-y plane: world point `center` at the image centre,
+    /// `half_width` world units from centre to the left/right edge.
+    Ortho2d {
+        /// World point at the image centre.
+        center: [f32; 2],
+        /// World distance from the image centre to its left or right edge.
+        half_width: f32,
+    },
+    /// 3D perspective view, z up.
+    Perspective {
+        /// Camera position.
+        eye: [f32; 3],
+        /// Point at the image centre.
+        target: [f32; 3],
+        /// Vertical field of view in degrees.
+        fov_y_deg: f32,
+    },
+    /// 3D cut-away: only grains with `(p - origin)·normal <= 0` are drawn (a cut through the
+    /// axis), seen along `-normal` orthographically. Segments and triangles are kept or dropped
+    /// by the same test on their midpoint and centroid.
+    CutAway {
+        /// A point of the cutting plane, shown at the image centre.
+        origin: [f32; 3],
+        /// Normal of the cutting plane, pointing towards the camera (need not be unit).
+        normal: [f32; 3],
+        /// Direction shown upwards in the image.
+        up: [f32; 3],
+        /// World distance from the image centre to its left or right edge.
+        half_width: f32,
+    },
+}
+
+/// What can go wrong while rendering or writing images.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No GPU or CPU (Mesa) adapter was found.
+    #[error(
+        "no wgpu adapter found ({0}); on Debian/Ubuntu install Mesa's CPU drivers: \
+         `apt-get install mesa-vulkan-drivers libvulkan1` (Vulkan, lavapipe) \
+         or `apt-get install libegl1 libgl1-mesa-dri` (GL, llvmpipe)"
+    )]
+    NoAdapter(String),
+    /// `TALUS_WGPU_BACKEND` names no backend this crate knows.
+    #[error("TALUS_WGPU_BACKEND={0:?} is not one of `vulkan`, `gl`")]
+    UnknownBackend(String),
+    /// The adapter refused to create a device.
+    #[error("could not create a wgpu device: {0}")]
+    Device(String),
+    /// The frame cannot be rendered as asked (zero or oversized image).
+    #[error("invalid frame: {0}")]
+    InvalidFrame(String),
+    /// Reading the rendered image back from the device failed.
+    #[error("reading the image back failed: {0}")]
+    Readback(String),
+    /// Encoding a PNG failed.
+    #[error("PNG encoding failed: {0}")]
+    Encode(#[from] image::ImageError),
+    /// Drawing a plot failed.
+    #[error("plot failed: {0}")]
+    Plot(String),
+    /// Writing a file failed.
+    #[error("I/O error: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Encodes `img` as PNG in memory with the fast compression setting.
+pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, RenderError> {
+    let mut bytes = Vec::with_capacity(img.as_raw().len() / 4);
+    write_png(img, &mut bytes)?;
+    Ok(bytes)
+}
+
+/// Writes `img` as PNG to `path` with the fast compression setting.
+///
+/// The file is written beside `path` under a temporary name and renamed into place, so a reader
+/// (or an interrupted run) never sees a half-written frame.
+pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<(), RenderError> {
+    let name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{} names no file", path.display()),
+        )
+    })?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let result = std::fs::File::create(&tmp)
+        .map_err(RenderError::from)
+        .and_then(|file| {
+            let mut out = std::io::BufWriter::new(file);
+            write_png(img, &mut out)?;
+            out.flush()?;
+            Ok(())
+        })
+        .and_then(|()| Ok(std::fs::rename(&tmp, path)?));
+    if result.is_err() {
+        // Best effort: the original error is the one worth reporting.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn write_png(img: &image::RgbaImage, out: impl Write) -> Result<(), RenderError> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    // The default compression is several times slower and frames are written by the thousand.
+    PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Adaptive).write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgba8,
+    )?;
+    Ok(())
+}

@@ -1,0 +1,597 @@
+//! The off-screen wgpu renderer: adapter selection, pipelines, reused buffers, read-back.
+
+use std::sync::mpsc;
+
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use crate::view::Eye;
+use crate::{Camera, Frame, Grain, RenderError, Segment, Triangle, overlay};
+
+/// Environment variable pinning the wgpu backend: `vulkan` or `gl`.
+const BACKEND_VAR: &str = "TALUS_WGPU_BACKEND";
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A graphics API wgpu can drive on Linux, for pinning the adapter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// Vulkan; on machines without a GPU, Mesa's lavapipe (`mesa-vulkan-drivers libvulkan1`).
+    Vulkan,
+    /// OpenGL ES through EGL; without a GPU, Mesa's llvmpipe (`libegl1 libgl1-mesa-dri`).
+    Gl,
+}
+
+/// How [`Renderer::with_options`] picks its adapter.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// Only this backend (`None`: any).
+    pub backend: Option<Backend>,
+    /// Only a software (CPU) adapter, for images that must not depend on the machine's GPU.
+    pub fallback_only: bool,
+}
+
+impl RendererOptions {
+    /// Options from the environment: `TALUS_WGPU_BACKEND` (`vulkan` or `gl`, unset or empty for
+    /// any) pins the backend; any adapter type is allowed.
+    pub fn from_env() -> Result<RendererOptions, RenderError> {
+        let backend = match std::env::var(BACKEND_VAR) {
+            Err(_) => None,
+            Ok(name) => match name.to_ascii_lowercase().as_str() {
+                "" => None,
+                "vulkan" => Some(Backend::Vulkan),
+                "gl" => Some(Backend::Gl),
+                _ => return Err(RenderError::UnknownBackend(name)),
+            },
+        };
+        Ok(RendererOptions {
+            backend,
+            fallback_only: false,
+        })
+    }
+}
+
+/// Renders [`Frame`]s off-screen, with no window and no display.
+///
+/// Pipelines, instance buffers and the render target are kept between frames (the target is
+/// rebuilt only when the image size changes), so rendering thousands of frames allocates little.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    max_dimension: u32,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    disc: wgpu::RenderPipeline,
+    sphere: wgpu::RenderPipeline,
+    segment: wgpu::RenderPipeline,
+    triangle: wgpu::RenderPipeline,
+    grain_buffer: InstanceBuffer,
+    segment_buffer: InstanceBuffer,
+    triangle_buffer: InstanceBuffer,
+    target: Option<Target>,
+    // Per-frame scratch for the 3D paths (cut-away filtering, back-to-front sorting).
+    order: Vec<(f32, u32)>,
+    grains: Vec<Grain>,
+    segments: Vec<Segment>,
+    triangles: Vec<Triangle>,
+}
+
+/// Uniforms shared by all pipelines; mirrors `Globals` in `render.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Globals {
+    view: [[f32; 4]; 4],
+    proj: [[f32; 4]; 4],
+    px: [f32; 2],
+    ortho: f32,
+    pad: f32,
+}
+
+impl Renderer {
+    /// A renderer on the first adapter found: Vulkan before GL, on each a hardware adapter if
+    /// any, else a software one (`force_fallback_adapter`); `TALUS_WGPU_BACKEND` (`vulkan` or
+    /// `gl`) pins the backend.
+    pub fn new() -> Result<Renderer, RenderError> {
+        Renderer::with_options(&RendererOptions::from_env()?)
+    }
+
+    /// A renderer on an adapter chosen by `options` (golden tests pin Vulkan and a CPU adapter).
+    pub fn with_options(options: &RendererOptions) -> Result<Renderer, RenderError> {
+        // Unpinned, Vulkan (or the platform's primary API) is tried before GL: GL's EGL probing
+        // is slower and noisier, and a fixed order keeps the choice reproducible.
+        let backend_order: &[wgpu::Backends] = match options.backend {
+            None => &[wgpu::Backends::PRIMARY, wgpu::Backends::GL],
+            Some(Backend::Vulkan) => &[wgpu::Backends::VULKAN],
+            Some(Backend::Gl) => &[wgpu::Backends::GL],
+        };
+        let fallback_order: &[bool] = if options.fallback_only {
+            &[true]
+        } else {
+            &[false, true]
+        };
+        let mut failures = Vec::new();
+        let mut found = None;
+        'search: for &backends in backend_order {
+            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+                backends,
+                ..wgpu::InstanceDescriptor::new_without_display_handle()
+            });
+            for &force_fallback_adapter in fallback_order {
+                let request = instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                });
+                match pollster::block_on(request) {
+                    Ok(adapter) => {
+                        found = Some(adapter);
+                        break 'search;
+                    }
+                    Err(e) => failures.push(format!(
+                        "{backends:?} with force_fallback_adapter={force_fallback_adapter}: {e}"
+                    )),
+                }
+            }
+        }
+        let adapter = found.ok_or_else(|| RenderError::NoAdapter(failures.join("; ")))?;
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("talus-render"),
+            required_limits: limits.clone(),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+
+        let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("globals"),
+            contents: bytemuck::bytes_of(&Globals::zeroed()),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let pipelines = Pipelines {
+            device: &device,
+            layout: device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("talus-render"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            }),
+            shader: device.create_shader_module(wgpu::include_wgsl!("render.wgsl")),
+        };
+        const GRAIN: &[wgpu::VertexAttribute] =
+            &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x4];
+        const SEGMENT: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32, 3 => Float32x4
+        ];
+        const TRIANGLE: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x4
+        ];
+        // Discs blend in draw order; spheres own the depth buffer; segments and see-through
+        // walls are depth-tested against the spheres without hiding each other.
+        let disc = pipelines.build::<Grain>("disc", GRAIN, strip(), false, wgpu::CompareFunction::Always);
+        let sphere = pipelines.build::<Grain>("sphere", GRAIN, strip(), true, wgpu::CompareFunction::Less);
+        let segment = pipelines.build::<Segment>(
+            "segment",
+            SEGMENT,
+            strip(),
+            false,
+            wgpu::CompareFunction::LessEqual,
+        );
+        let triangle = pipelines.build::<Triangle>(
+            "triangle",
+            TRIANGLE,
+            wgpu::PrimitiveTopology::TriangleList,
+            false,
+            wgpu::CompareFunction::LessEqual,
+        );
+        Ok(Renderer {
+            info: adapter.get_info(),
+            max_dimension: limits.max_texture_dimension_2d,
+            globals,
+            bind_group,
+            disc,
+            sphere,
+            segment,
+            triangle,
+            grain_buffer: InstanceBuffer::new("grains"),
+            segment_buffer: InstanceBuffer::new("segments"),
+            triangle_buffer: InstanceBuffer::new("triangles"),
+            target: None,
+            order: Vec::new(),
+            grains: Vec::new(),
+            segments: Vec::new(),
+            triangles: Vec::new(),
+            device,
+            queue,
+        })
+    }
+
+    /// The adapter in use, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu, llvmpipe ...)`.
+    pub fn adapter_info(&self) -> String {
+        let info = &self.info;
+        format!(
+            "{} ({:?}, {:?}, {} {})",
+            info.name, info.backend, info.device_type, info.driver, info.driver_info
+        )
+    }
+
+    /// Renders `frame` and reads it back as an sRGB image, labels and scale bar included.
+    pub fn render(&mut self, frame: &Frame) -> Result<image::RgbaImage, RenderError> {
+        let (width, height) = (frame.width, frame.height);
+        if width == 0 || height == 0 || width.max(height) > self.max_dimension {
+            return Err(RenderError::InvalidFrame(format!(
+                "size {width}x{height} outside 1..={} pixels",
+                self.max_dimension
+            )));
+        }
+        let eye = Eye::new(&frame.camera, width, height)?;
+        let spheres = !matches!(frame.camera, Camera::Ortho2d { .. });
+        let (grains, segments, triangles) = if spheres {
+            self.prepare_3d(frame, &eye);
+            (&self.grains[..], &self.segments[..], &self.triangles[..])
+        } else {
+            (&frame.grains[..], &frame.segments[..], &frame.triangles[..])
+        };
+        let proj = eye.projection(depth_range(&eye, grains, segments, triangles), height);
+        let globals = Globals {
+            view: eye.view.to_cols_array_2d(),
+            proj: proj.to_cols_array_2d(),
+            px: [eye.px.0, eye.px.1],
+            ortho: if eye.ortho { 1.0 } else { 0.0 },
+            pad: 0.0,
+        };
+        self.queue
+            .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        let (device, queue) = (&self.device, &self.queue);
+        let grain_slice = self.grain_buffer.upload(device, queue, grains);
+        let segment_slice = self.segment_buffer.upload(device, queue, segments);
+        let triangle_slice = self.triangle_buffer.upload(device, queue, triangles);
+
+        if self
+            .target
+            .as_ref()
+            .is_none_or(|t| (t.width, t.height) != (width, height))
+        {
+            self.target = Some(Target::new(device, width, height));
+        }
+        let target = self.target.as_ref().expect("target was just ensured");
+
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let [r, g, b, a] = frame.background.map(f64::from);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("frame"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &target.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            let grain_pipeline = if spheres { &self.sphere } else { &self.disc };
+            for (pipeline, slice, vertices) in [
+                (grain_pipeline, grain_slice, 4),
+                (&self.segment, segment_slice, 4),
+                (&self.triangle, triangle_slice, 3),
+            ] {
+                if let Some((slice, count)) = slice {
+                    pass.set_pipeline(pipeline);
+                    pass.set_vertex_buffer(0, slice);
+                    pass.draw(0..vertices, 0..count);
+                }
+            }
+        }
+        encoder.copy_texture_to_buffer(
+            target.color.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &target.staging,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(target.padded_row),
+                    rows_per_image: None,
+                },
+            },
+            target.color.size(),
+        );
+        queue.submit([encoder.finish()]);
+
+        let mut img = target.read_back(device)?;
+        overlay::draw_labels(&mut img, &frame.labels);
+        if let Some(bar) = &frame.scale_bar {
+            overlay::draw_scale_bar(&mut img, bar, eye.scale_bar_px, frame.background);
+        }
+        Ok(img)
+    }
+
+    /// Fills the scratch lists for a 3D view: cut-away filtering, spheres and walls sorted back
+    /// to front so that their anti-aliased (blended) edges composite over what lies behind.
+    fn prepare_3d(&mut self, frame: &Frame, eye: &Eye) {
+        self.order.clear();
+        self.order.extend(
+            (0u32..)
+                .zip(&frame.grains)
+                .filter(|(_, g)| eye.keeps(g.center))
+                .map(|(i, g)| (eye.depth(g.center), i)),
+        );
+        self.order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+        self.grains.clear();
+        self.grains
+            .extend(self.order.iter().map(|&(_, i)| frame.grains[i as usize]));
+
+        self.segments.clear();
+        self.segments.extend(
+            frame
+                .segments
+                .iter()
+                .filter(|s| eye.keeps(centroid(&[s.a, s.b])))
+                .copied(),
+        );
+
+        self.triangles.clear();
+        self.triangles.extend(
+            frame
+                .triangles
+                .iter()
+                .filter(|t| eye.keeps(centroid(&t.p)))
+                .copied(),
+        );
+        self.triangles.sort_unstable_by(|a, b| {
+            let depth = |t: &Triangle| eye.depth(centroid(&t.p));
+            depth(b).total_cmp(&depth(a))
+        });
+    }
+}
+
+/// Mean of some points (the cut-away keeps or drops a segment or a triangle by it).
+fn centroid(points: &[[f32; 3]]) -> [f32; 3] {
+    let n = points.len() as f32;
+    std::array::from_fn(|k| points.iter().map(|p| p[k]).sum::<f32>() / n)
+}
+
+/// View-depth interval `[near, far]` covered by everything drawn, `None` when nothing is.
+fn depth_range(
+    eye: &Eye,
+    grains: &[Grain],
+    segments: &[Segment],
+    triangles: &[Triangle],
+) -> Option<(f32, f32)> {
+    let spans = grains
+        .iter()
+        .map(|g| (g.center, g.radius))
+        .chain(segments.iter().flat_map(|s| [(s.a, s.width), (s.b, s.width)]))
+        .chain(triangles.iter().flat_map(|t| t.p.map(|p| (p, 0.0))));
+    spans
+        .map(|(p, extent)| {
+            let s = eye.depth(p);
+            (s - extent, s + extent)
+        })
+        .reduce(|(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
+}
+
+fn strip() -> wgpu::PrimitiveTopology {
+    wgpu::PrimitiveTopology::TriangleStrip
+}
+
+struct Pipelines<'a> {
+    device: &'a wgpu::Device,
+    layout: wgpu::PipelineLayout,
+    shader: wgpu::ShaderModule,
+}
+
+impl Pipelines<'_> {
+    /// A pipeline drawing one `T` per instance with the `{name}_vs` / `{name}_fs` entry points.
+    fn build<T>(
+        &self,
+        name: &str,
+        attributes: &[wgpu::VertexAttribute],
+        topology: wgpu::PrimitiveTopology,
+        depth_write: bool,
+        depth_compare: wgpu::CompareFunction,
+    ) -> wgpu::RenderPipeline {
+        let (vs, fs) = (format!("{name}_vs"), format!("{name}_fs"));
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(name),
+                layout: Some(&self.layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shader,
+                    entry_point: Some(&vs),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<T>() as u64,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(depth_compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shader,
+                    entry_point: Some(&fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+}
+
+/// A vertex buffer of instances, grown (never shrunk) to fit the largest frame seen.
+struct InstanceBuffer {
+    label: &'static str,
+    buffer: Option<wgpu::Buffer>,
+}
+
+impl InstanceBuffer {
+    fn new(label: &'static str) -> InstanceBuffer {
+        InstanceBuffer {
+            label,
+            buffer: None,
+        }
+    }
+
+    /// Copies `items` to the device; returns the slice to bind and the instance count.
+    fn upload<T: Pod>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        items: &[T],
+    ) -> Option<(wgpu::BufferSlice<'_>, u32)> {
+        if items.is_empty() {
+            return None;
+        }
+        let bytes: &[u8] = bytemuck::cast_slice(items);
+        let size = bytes.len() as u64;
+        if self.buffer.as_ref().is_none_or(|b| b.size() < size) {
+            self.buffer = Some(device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(self.label),
+                size: size.next_power_of_two(),
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
+        let buffer = self.buffer.as_ref().expect("buffer was just ensured");
+        queue.write_buffer(buffer, 0, bytes);
+        Some((buffer.slice(..size), items.len() as u32))
+    }
+}
+
+/// The colour and depth attachments of one image size and the buffer it is read back through.
+struct Target {
+    width: u32,
+    height: u32,
+    color: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    staging: wgpu::Buffer,
+    /// Bytes per row in `staging`: the image row padded to wgpu's 256-byte copy alignment.
+    padded_row: u32,
+}
+
+impl Target {
+    fn new(device: &wgpu::Device, width: u32, height: u32) -> Target {
+        let texture = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = texture(
+            "color",
+            COLOR_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = texture(
+            "depth",
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let padded_row = (4 * width).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("staging"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Target {
+            width,
+            height,
+            color_view: color.create_view(&Default::default()),
+            depth_view: depth.create_view(&Default::default()),
+            color,
+            staging,
+            padded_row,
+        }
+    }
+
+    /// Waits for the submitted copy and strips the row padding.
+    fn read_back(&self, device: &wgpu::Device) -> Result<image::RgbaImage, RenderError> {
+        let (tx, rx) = mpsc::channel();
+        self.staging
+            .map_async(wgpu::MapMode::Read, .., move |result| {
+                // The receiver outlives the poll below; a failed send cannot happen.
+                let _ = tx.send(result);
+            });
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let row = 4 * self.width as usize;
+        let mut pixels = Vec::with_capacity(row * self.height as usize);
+        {
+            let mapped = self
+                .staging
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            for line in mapped.chunks_exact(self.padded_row as usize) {
+                pixels.extend_from_slice(&line[..row]);
+            }
+        }
+        self.staging.unmap();
+        image::RgbaImage::from_raw(self.width, self.height, pixels)
+            .ok_or_else(|| RenderError::Readback("pixel buffer of the wrong size".into()))
+    }
+}

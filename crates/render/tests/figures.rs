@@ -1,0 +1,54 @@
+//! Figures: the evolution panel layout and line plots, written with no system font.
+
+use image::{Rgba, RgbaImage};
+use talus_render::figure::{self, evolution, evolution_size};
+use talus_render::plot::line_plot;
+
+#[test]
+fn evolution_of_five_panels_has_the_layout_size() {
+    let times = [0.0, 0.5, 0.75, 2.0, 4.0];
+    let panels: Vec<(String, RgbaImage)> = (b'a'..)
+        .zip(times)
+        .map(|(letter, t)| {
+            (
+                format!("({}) t = {t:.2} s", letter as char),
+                RgbaImage::from_pixel(100, 80, Rgba([200, 150, 80, 255])),
+            )
+        })
+        .collect();
+    let fig = evolution(&panels, 3);
+    // Three columns, two rows, 16 px label bands, 8 px gaps.
+    assert_eq!(fig.dimensions(), (3 * 100 + 4 * 8, 2 * (80 + 16) + 3 * 8));
+    assert_eq!(fig.dimensions(), evolution_size((100, 80), 5, 3));
+    // The first panel sits below its label band; the sixth cell stays blank.
+    let (gap, band) = (figure::GAP, figure::label_height(80));
+    assert_eq!(*fig.get_pixel(gap + 50, gap + band + 40), Rgba([200, 150, 80, 255]));
+    assert_eq!(
+        *fig.get_pixel(gap + 2 * (100 + gap) + 50, gap + (80 + band + gap) + band + 40),
+        Rgba([255, 255, 255, 255])
+    );
+    // Some label ink is drawn in the first band.
+    let inked = (gap..gap + 100)
+        .flat_map(|x| (gap..gap + band).map(move |y| (x, y)))
+        .any(|(x, y)| fig.get_pixel(x, y)[0] < 128);
+    assert!(inked, "no label text drawn");
+}
+
+#[test]
+fn line_plot_writes_a_png_of_the_requested_size() {
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("line_plot.png");
+    let series = vec![
+        (
+            "left".to_string(),
+            (0..50).map(|i| (f64::from(i) * 0.1, 30.0 + f64::from(i).sqrt())).collect(),
+        ),
+        (
+            "right".to_string(),
+            (0..50).map(|i| (f64::from(i) * 0.1, 32.0 - 0.05 * f64::from(i))).collect(),
+        ),
+    ];
+    line_plot(&path, "Angle of repose", "t (s)", "angle (deg)", &series, (640, 400))
+        .expect("plot");
+    let img = image::open(&path).expect("read the plot back");
+    assert_eq!((img.width(), img.height()), (640, 400));
+}

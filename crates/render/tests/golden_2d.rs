@@ -1,0 +1,132 @@
+//! A tiny 2D scene against a committed reference image, rendered on Vulkan's CPU adapter
+//! (Mesa lavapipe). Regenerate the reference with
+//! `TALUS_BLESS=1 cargo test -p talus-render --test golden_2d`.
+
+use std::path::{Path, PathBuf};
+
+use talus_render::{
+    Backend, Camera, Frame, Grain, Label, Renderer, RendererOptions, ScaleBar, Segment, palette,
+};
+
+/// Largest channel difference (of 255) for two pixels to count as equal.
+const PIXEL_TOLERANCE: u8 = 8;
+/// Largest fraction of pixels allowed to differ by more than the tolerance.
+const MAX_DIFFERING: f64 = 0.01;
+
+fn reference() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/scene_2d.png")
+}
+
+/// Pinned backend and CPU adapter: the reference pixels must not depend on the machine's GPU.
+fn lavapipe() -> Renderer {
+    Renderer::with_options(&RendererOptions {
+        backend: Some(Backend::Vulkan),
+        fallback_only: true,
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn scene() -> Frame {
+    let grain = |x, y, radius, color| Grain {
+        center: [x, y, 0.0],
+        radius,
+        color,
+    };
+    Frame {
+        width: 128,
+        height: 96,
+        background: [0.9, 0.9, 0.9, 1.0],
+        camera: Camera::Ortho2d {
+            center: [0.0, 0.0],
+            half_width: 4.0,
+        },
+        grains: vec![
+            grain(-2.0, -1.5, 1.0, palette::strata(0)),
+            grain(0.0, -1.5, 1.0, palette::strata(1)),
+            grain(-1.0, 0.2, 1.0, palette::viridis(0.2)),
+            grain(2.2, -1.2, 1.3, palette::viridis(0.9)),
+        ],
+        segments: vec![Segment {
+            a: [-2.0, -1.5, 0.0],
+            b: [-1.0, 0.2, 0.0],
+            width: 0.25,
+            color: [0.8, 0.05, 0.05, 1.0],
+        }],
+        triangles: Vec::new(),
+        labels: vec![Label {
+            text: "t = 1.00 s".into(),
+            x: 4.0,
+            y: 4.0,
+            size: 14.0,
+            color: [0.0, 0.0, 0.0, 1.0],
+        }],
+        scale_bar: Some(ScaleBar {
+            length: 2.0,
+            label: "2 mm".into(),
+        }),
+    }
+}
+
+#[test]
+fn scene_2d_matches_reference_image() {
+    let mut renderer = lavapipe();
+    let img = renderer.render(&scene()).expect("render");
+    let path = reference();
+    if std::env::var_os("TALUS_BLESS").is_some_and(|v| v == "1") {
+        talus_render::save_png(&img, &path).expect("write reference");
+        return;
+    }
+    let expected = image::open(&path)
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e}; regenerate it with TALUS_BLESS=1 cargo test -p talus-render --test golden_2d",
+                path.display()
+            )
+        })
+        .into_rgba8();
+    assert_eq!(img.dimensions(), expected.dimensions());
+    let differing = img
+        .pixels()
+        .zip(expected.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(&x, y)| x.abs_diff(y) > PIXEL_TOLERANCE))
+        .count();
+    let fraction = differing as f64 / f64::from(img.width() * img.height());
+    if fraction > MAX_DIFFERING {
+        let actual = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scene_2d.actual.png");
+        talus_render::save_png(&img, &actual).expect("write actual image");
+        panic!(
+            "{:.2} % of pixels differ from {} (allowed {:.2} %) on {}; actual image: {}",
+            100.0 * fraction,
+            path.display(),
+            100.0 * MAX_DIFFERING,
+            renderer.adapter_info(),
+            actual.display()
+        );
+    }
+}
+
+#[test]
+fn disc_edges_are_anti_aliased() {
+    let mut frame = scene();
+    frame.labels.clear();
+    frame.scale_bar = None;
+    frame.segments.clear();
+    frame.background = [1.0; 4];
+    frame.grains = vec![Grain {
+        center: [0.0, 0.0, 0.0],
+        // Edges off the pixel grid (16 px a unit), so edge pixels are partly covered.
+        radius: 2.03,
+        color: [0.0, 0.0, 0.0, 1.0],
+    }];
+    let img = lavapipe().render(&frame).expect("render");
+    // Along the middle row the disc's edge crosses from white to black through greys.
+    let row = img.height() / 2;
+    let greys = (0..img.width())
+        .map(|x| img.get_pixel(x, row)[0])
+        .filter(|&v| (40..215).contains(&v))
+        .count();
+    assert!(
+        (1..=6).contains(&greys),
+        "{greys} grey pixels across two disc edges"
+    );
+}

@@ -1,0 +1,245 @@
+//! The application: a hecs world, the resources, and a schedule of named systems.
+
+use crate::components::{
+    AngularVelocity, BodyId, Grain, Orientation, Position, RotationLocked, Velocity, Wall,
+};
+use crate::geometry::WallShape;
+use crate::materials::MaterialId;
+use crate::math::{ANG_ZERO, IDENTITY, Rotation, Vector};
+use crate::resources::Resources;
+use crate::systems;
+use hecs::{Entity, World};
+use std::time::Instant;
+
+/// A system: a plain function of the world and the resources, run once a step.
+pub type SystemFn = Box<dyn FnMut(&mut World, &mut Resources) + Send>;
+
+/// An ordered list of named systems: the step reads like the pipeline.
+#[derive(Default)]
+pub struct Schedule {
+    systems: Vec<(String, SystemFn)>,
+}
+
+/// An error editing the schedule.
+#[derive(Debug, thiserror::Error)]
+pub enum ScheduleError {
+    /// No system has this name.
+    #[error("no system named `{0}` in the schedule")]
+    Unknown(String),
+    /// A system already has this name.
+    #[error("a system named `{0}` is already in the schedule")]
+    Duplicate(String),
+}
+
+impl Schedule {
+    /// The standard NSCD step: `wall_lift -> broad_phase -> nscd_solve -> measure`.
+    pub fn standard() -> Self {
+        let mut s = Schedule::default();
+        s.push("wall_lift", systems::wall_lift);
+        s.push("broad_phase", systems::broad_phase);
+        s.push("nscd_solve", systems::nscd_solve);
+        s.push("measure", systems::measure);
+        s
+    }
+
+    /// The names of the systems, in the order they run.
+    pub fn names(&self) -> Vec<&str> {
+        self.systems.iter().map(|(n, _)| n.as_str()).collect()
+    }
+
+    /// Appends a system at the end.
+    pub fn push(
+        &mut self,
+        name: &str,
+        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
+    ) {
+        self.systems.push((name.to_owned(), Box::new(system)));
+    }
+
+    fn position(&self, name: &str) -> Result<usize, ScheduleError> {
+        self.systems
+            .iter()
+            .position(|(n, _)| n == name)
+            .ok_or_else(|| ScheduleError::Unknown(name.to_owned()))
+    }
+
+    fn insert(
+        &mut self,
+        at: usize,
+        name: &str,
+        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
+    ) -> Result<(), ScheduleError> {
+        if self.position(name).is_ok() {
+            return Err(ScheduleError::Duplicate(name.to_owned()));
+        }
+        self.systems.insert(at, (name.to_owned(), Box::new(system)));
+        Ok(())
+    }
+
+    /// Inserts a system just before the one called `anchor`.
+    pub fn insert_before(
+        &mut self,
+        anchor: &str,
+        name: &str,
+        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
+    ) -> Result<(), ScheduleError> {
+        let at = self.position(anchor)?;
+        self.insert(at, name, system)
+    }
+
+    /// Inserts a system just after the one called `anchor`.
+    pub fn insert_after(
+        &mut self,
+        anchor: &str,
+        name: &str,
+        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
+    ) -> Result<(), ScheduleError> {
+        let at = self.position(anchor)? + 1;
+        self.insert(at, name, system)
+    }
+
+    /// Replaces the system called `name`, keeping its place and name.
+    pub fn replace(
+        &mut self,
+        name: &str,
+        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
+    ) -> Result<(), ScheduleError> {
+        let at = self.position(name)?;
+        self.systems[at].1 = Box::new(system);
+        Ok(())
+    }
+
+    /// Removes the system called `name`.
+    pub fn remove(&mut self, name: &str) -> Result<(), ScheduleError> {
+        let at = self.position(name)?;
+        drop(self.systems.remove(at));
+        Ok(())
+    }
+}
+
+/// Where a new grain goes and how it moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GrainSpec {
+    /// Centre (m).
+    pub position: Vector,
+    /// Radius (m).
+    pub radius: f64,
+    /// Material.
+    pub material: MaterialId,
+    /// Initial velocity (m/s).
+    pub velocity: Vector,
+}
+
+/// A simulation: the world of entities, the shared resources and the schedule.
+pub struct App {
+    /// Grains, walls and bridges.
+    pub world: World,
+    /// Parameters and the systems' shared state.
+    pub resources: Resources,
+    /// The systems, in the order each step runs them.
+    pub schedule: Schedule,
+}
+
+impl App {
+    /// An empty simulation with `params`, `materials` and the standard schedule.
+    pub fn new(params: crate::Params, materials: crate::MaterialTable) -> Self {
+        App {
+            world: World::new(),
+            resources: Resources {
+                params,
+                materials,
+                ..Resources::default()
+            },
+            schedule: Schedule::standard(),
+        }
+    }
+
+    fn next_id(&mut self) -> BodyId {
+        let id = BodyId(self.resources.next_id);
+        self.resources.next_id += 1;
+        id
+    }
+
+    /// Spawns a grain; its mass and inertia follow from its radius, its material's density and
+    /// the mass model.
+    pub fn spawn_grain(&mut self, spec: GrainSpec) -> Entity {
+        let density = self.resources.materials.density(spec.material);
+        let (mass, inertia) = self
+            .resources
+            .params
+            .mass_model
+            .mass_inertia(spec.radius, density);
+        let id = self.next_id();
+        self.world.spawn((
+            id,
+            Grain {
+                radius: spec.radius,
+                mass,
+                inertia,
+                material: spec.material,
+            },
+            Position(spec.position),
+            Velocity(spec.velocity),
+            Orientation(IDENTITY),
+            AngularVelocity(ANG_ZERO),
+        ))
+    }
+
+    /// Spawns a grain that cannot rotate.
+    pub fn spawn_locked_grain(&mut self, spec: GrainSpec) -> Entity {
+        let e = self.spawn_grain(spec);
+        self.world
+            .insert_one(e, RotationLocked)
+            .expect("the grain was just spawned");
+        e
+    }
+
+    /// Spawns a fixed wall of `shape` at `position` with orientation `rotation`.
+    pub fn spawn_wall(
+        &mut self,
+        shape: WallShape,
+        material: MaterialId,
+        position: Vector,
+        rotation: Rotation,
+    ) -> Entity {
+        let id = self.next_id();
+        self.world.spawn((
+            id,
+            Wall { shape, material },
+            Position(position),
+            Orientation(rotation),
+            Velocity(Vector::ZERO),
+            AngularVelocity(ANG_ZERO),
+        ))
+    }
+
+    /// Runs one time step: every system in order, each timed, with the structural changes
+    /// they requested applied after each.
+    pub fn step(&mut self) {
+        let App {
+            world,
+            resources,
+            schedule,
+        } = self;
+        for (name, system) in &mut schedule.systems {
+            let start = Instant::now();
+            system(world, resources);
+            resources.commands.run_on(world);
+            resources.profile.record(name, start.elapsed());
+        }
+        resources.clock.step += 1;
+        resources.clock.time = resources.clock.step as f64 * resources.params.dt;
+    }
+
+    /// Runs steps until the simulated time reaches `time` (s).
+    pub fn run_until(&mut self, time: f64) {
+        while self.resources.clock.time < time - 0.5 * self.resources.params.dt {
+            self.step();
+        }
+    }
+
+    /// Number of grains.
+    pub fn grain_count(&self) -> usize {
+        self.world.query::<&Grain>().iter().count()
+    }
+}

@@ -1,0 +1,164 @@
+//! A uniform cell grid for the broad phase: grains are binned by the cell of their centre and
+//! each grain is compared only with the grains of its own and the neighbouring cells, so the
+//! cost is linear in the number of grains.
+//!
+//! The grid is stored sorted (cell key, grain index), which needs no bound on the extent of the
+//! scene: a grain flung far away costs one more cell, not a larger array.
+
+use crate::math::{DIM, Vector};
+
+/// Bits of a cell coordinate in a packed key.
+const BITS: u32 = 64 / DIM as u32;
+/// Offset that maps signed cell coordinates to unsigned ones.
+const BIAS: i64 = 1 << (BITS - 1);
+
+/// The grid: grain indices sorted by the key of their cell.
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid {
+    cell_size: f64,
+    /// `(cell key, grain index)`, sorted.
+    entries: Vec<(u64, u32)>,
+}
+
+impl CellGrid {
+    /// Bins the grains at `positions` in cells of side `cell_size` (m), which must be at least
+    /// the largest distance between the centres of two grains that can interact.
+    pub fn build(&mut self, positions: &[Vector], cell_size: f64) {
+        self.cell_size = cell_size;
+        self.entries.clear();
+        self.entries.extend(
+            positions
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| (key(cell_of(x, cell_size)), i as u32)),
+        );
+        self.entries.sort_unstable();
+    }
+
+    /// Calls `f(i, j)` once for every pair of grains `i < j` in the same or neighbouring cells,
+    /// in a deterministic order.
+    pub fn for_each_pair(&self, positions: &[Vector], mut f: impl FnMut(u32, u32)) {
+        let runs = self.runs();
+        for (r, &(start, end)) in runs.iter().enumerate() {
+            let home = &self.entries[start..end];
+            for (a, &(_, i)) in home.iter().enumerate() {
+                for &(_, j) in &home[a + 1..] {
+                    f(i.min(j), i.max(j));
+                }
+            }
+            let cell = cell_of(positions[home[0].1 as usize], self.cell_size);
+            for offset in HALF_SHELL {
+                let neighbour = key(add(cell, offset));
+                let Ok(n) = runs[r + 1..].binary_search_by_key(&neighbour, |&(s, _)| {
+                    self.entries[s].0
+                }) else {
+                    continue;
+                };
+                let (ns, ne) = runs[r + 1 + n];
+                for &(_, i) in home {
+                    for &(_, j) in &self.entries[ns..ne] {
+                        f(i.min(j), i.max(j));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The `[start, end)` ranges of `entries` that share one cell, in key order.
+    fn runs(&self) -> Vec<(usize, usize)> {
+        let mut runs = Vec::new();
+        let mut start = 0;
+        for k in 1..=self.entries.len() {
+            if k == self.entries.len() || self.entries[k].0 != self.entries[start].0 {
+                runs.push((start, k));
+                start = k;
+            }
+        }
+        runs
+    }
+}
+
+type Cell = [i64; DIM];
+
+fn cell_of(x: Vector, cell_size: f64) -> Cell {
+    let mut c = [0; DIM];
+    for (d, c) in c.iter_mut().enumerate() {
+        *c = (x[d] / cell_size).floor() as i64;
+    }
+    c
+}
+
+fn add(a: Cell, b: Cell) -> Cell {
+    let mut c = a;
+    for d in 0..DIM {
+        c[d] += b[d];
+    }
+    c
+}
+
+/// Packs cell coordinates into one key whose order is lexicographic in the coordinates, with
+/// the first coordinate most significant.
+fn key(c: Cell) -> u64 {
+    c.iter().fold(0u64, |k, &ci| {
+        (k << BITS) | ((ci + BIAS) as u64 & ((1u64 << BITS) - 1))
+    })
+}
+
+/// The neighbour cells whose key is larger than the home cell's: visiting only these finds
+/// each pair of neighbouring cells once.
+#[cfg(feature = "dim2")]
+const HALF_SHELL: [Cell; 4] = [[0, 1], [1, -1], [1, 0], [1, 1]];
+#[cfg(feature = "dim3")]
+const HALF_SHELL: [Cell; 13] = [
+    [0, 0, 1],
+    [0, 1, -1],
+    [0, 1, 0],
+    [0, 1, 1],
+    [1, -1, -1],
+    [1, -1, 0],
+    [1, -1, 1],
+    [1, 0, -1],
+    [1, 0, 0],
+    [1, 0, 1],
+    [1, 1, -1],
+    [1, 1, 0],
+    [1, 1, 1],
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The grid finds exactly the pairs a brute-force search finds.
+    #[test]
+    fn grid_pairs_match_brute_force() {
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let positions: Vec<Vector> = (0..400)
+            .map(|_| Vector::from_array(std::array::from_fn(|_| next() * 2.0 - 1.0)))
+            .collect();
+        let reach = 0.17;
+        let mut grid = CellGrid::default();
+        grid.build(&positions, reach);
+        let mut found = Vec::new();
+        grid.for_each_pair(&positions, |i, j| {
+            if positions[i as usize].distance(positions[j as usize]) <= reach {
+                found.push((i, j));
+            }
+        });
+        found.sort_unstable();
+        let mut expected = Vec::new();
+        for i in 0..positions.len() {
+            for j in i + 1..positions.len() {
+                if positions[i].distance(positions[j]) <= reach {
+                    expected.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert!(!expected.is_empty());
+        assert_eq!(found, expected);
+    }
+}

@@ -1,0 +1,40 @@
+//! # talus
+//!
+//! A simulator of dry and wet granular materials by Non-Smooth Contact Dynamics
+//! (Moreau–Jean time stepping, nonlinear Gauss–Seidel on hard Signorini–Coulomb contacts),
+//! for 2D discs (`talus2d`) and 3D spheres (`talus3d`) from one source tree.
+//!
+//! Priorities, in order: correct physics, measured against exact and published values;
+//! reproducible runs (the same scenario and seed give bit-identical results); readable code;
+//! speed.
+//!
+//! The simulation is an ECS application on `hecs`: grains and walls are entities, and each
+//! step runs an ordered, editable list of named systems
+//! (`wall_lift -> broad_phase -> nscd_solve -> measure`), see [`Schedule`].
+#![warn(missing_docs)]
+
+#[cfg(all(feature = "dim2", feature = "dim3"))]
+compile_error!("talus is built for one dimension at a time: use talus2d or talus3d");
+#[cfg(not(any(feature = "dim2", feature = "dim3")))]
+compile_error!("build talus through talus2d (feature dim2) or talus3d (feature dim3)");
+
+mod app;
+pub mod components;
+pub mod geometry;
+mod materials;
+pub mod math;
+pub mod scenes;
+pub mod measure;
+mod params;
+mod resources;
+pub mod solver;
+pub mod systems;
+
+pub use hecs;
+pub use app::{App, GrainSpec, Schedule, ScheduleError, SystemFn};
+pub use components::*;
+pub use geometry::WallShape;
+pub use materials::{MaterialId, MaterialTable};
+pub use math::{AngVector, DIM, Rotation, Vector};
+pub use params::{MassModel, Params, SolverParams};
+pub use resources::{Clock, Profile, Resources, StepStats};

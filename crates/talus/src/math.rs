@@ -1,0 +1,160 @@
+//! The only place where the dimension is chosen.
+//!
+//! Everything else in the engine is written once against these aliases; the two thin packages
+//! `talus2d` and `talus3d` compile this source with the feature `dim2` or `dim3`.
+
+#[cfg(feature = "dim2")]
+pub use parry2d_f64 as parry;
+#[cfg(feature = "dim3")]
+pub use parry3d_f64 as parry;
+
+pub use parry::math::Pose;
+
+/// Number of space dimensions of this build.
+#[cfg(feature = "dim2")]
+pub const DIM: usize = 2;
+/// Number of space dimensions of this build.
+#[cfg(feature = "dim3")]
+pub const DIM: usize = 3;
+
+/// A point or a vector in space (2D: x horizontal, y up; 3D: z up).
+#[cfg(feature = "dim2")]
+pub type Vector = glam::DVec2;
+/// A point or a vector in space (2D: x horizontal, y up; 3D: z up).
+#[cfg(feature = "dim3")]
+pub type Vector = glam::DVec3;
+
+/// An angular velocity or a torque (a scalar about the out-of-plane axis in 2D).
+#[cfg(feature = "dim2")]
+pub type AngVector = f64;
+/// An angular velocity or a torque.
+#[cfg(feature = "dim3")]
+pub type AngVector = glam::DVec3;
+
+/// An orientation (an angle in 2D, a unit quaternion in 3D).
+#[cfg(feature = "dim2")]
+pub type Rotation = f64;
+/// An orientation (an angle in 2D, a unit quaternion in 3D).
+#[cfg(feature = "dim3")]
+pub type Rotation = glam::DQuat;
+
+/// The unit vector pointing up (against gravity in the presets).
+#[cfg(feature = "dim2")]
+pub const UP: Vector = Vector::Y;
+/// The unit vector pointing up (against gravity in the presets).
+#[cfg(feature = "dim3")]
+pub const UP: Vector = Vector::Z;
+
+/// The identity orientation.
+#[cfg(feature = "dim2")]
+pub const IDENTITY: Rotation = 0.0;
+/// The identity orientation.
+#[cfg(feature = "dim3")]
+pub const IDENTITY: Rotation = glam::DQuat::IDENTITY;
+
+/// A zero angular vector.
+#[cfg(feature = "dim2")]
+pub const ANG_ZERO: AngVector = 0.0;
+/// A zero angular vector.
+#[cfg(feature = "dim3")]
+pub const ANG_ZERO: AngVector = glam::DVec3::ZERO;
+
+/// `a x b`: the torque of the force `b` applied at the lever arm `a`.
+#[cfg(feature = "dim2")]
+#[inline(always)]
+pub fn cross(a: Vector, b: Vector) -> AngVector {
+    a.perp_dot(b)
+}
+/// `a x b`: the torque of the force `b` applied at the lever arm `a`.
+#[cfg(feature = "dim3")]
+#[inline(always)]
+pub fn cross(a: Vector, b: Vector) -> AngVector {
+    a.cross(b)
+}
+
+/// `w x a`: the velocity of the point at lever arm `a` of a body spinning at `w`.
+#[cfg(feature = "dim2")]
+#[inline(always)]
+pub fn spin(w: AngVector, a: Vector) -> Vector {
+    w * a.perp()
+}
+/// `w x a`: the velocity of the point at lever arm `a` of a body spinning at `w`.
+#[cfg(feature = "dim3")]
+#[inline(always)]
+pub fn spin(w: AngVector, a: Vector) -> Vector {
+    w.cross(a)
+}
+
+/// `|w|^2` of an angular vector.
+#[cfg(feature = "dim2")]
+#[inline(always)]
+pub fn ang_norm2(w: AngVector) -> f64 {
+    w * w
+}
+/// `|w|^2` of an angular vector.
+#[cfg(feature = "dim3")]
+#[inline(always)]
+pub fn ang_norm2(w: AngVector) -> f64 {
+    w.length_squared()
+}
+
+/// The orientation after turning at angular velocity `w` for a time `dt`.
+#[cfg(feature = "dim2")]
+pub fn rotate(q: Rotation, w: AngVector, dt: f64) -> Rotation {
+    (q + w * dt).rem_euclid(std::f64::consts::TAU)
+}
+/// The orientation after turning at angular velocity `w` for a time `dt`.
+#[cfg(feature = "dim3")]
+pub fn rotate(q: Rotation, w: AngVector, dt: f64) -> Rotation {
+    let angle = w.length() * dt;
+    if angle == 0.0 {
+        return q;
+    }
+    (glam::DQuat::from_axis_angle(w.normalize(), angle) * q).normalize()
+}
+
+/// The parry pose of a wall at `translation` with orientation `q`.
+#[cfg(feature = "dim2")]
+pub fn pose(translation: Vector, q: Rotation) -> Pose {
+    Pose::new(translation, q)
+}
+/// The parry pose of a wall at `translation` with orientation `q`.
+#[cfg(feature = "dim3")]
+pub fn pose(translation: Vector, q: Rotation) -> Pose {
+    Pose::from_parts(translation, q)
+}
+
+/// The height coordinate of a point (y in 2D, z in 3D).
+#[inline(always)]
+pub fn height(x: Vector) -> f64 {
+    x.dot(UP)
+}
+
+/// The horizontal distance of a point from the vertical axis through the origin, signed by
+/// the side in 2D (x) and unsigned in 3D.
+#[cfg(feature = "dim2")]
+pub fn radial(x: Vector) -> f64 {
+    x.x
+}
+/// The horizontal distance of a point from the vertical axis through the origin, signed by
+/// the side in 2D (x) and unsigned in 3D.
+#[cfg(feature = "dim3")]
+pub fn radial(x: Vector) -> f64 {
+    x.truncate().length()
+}
+
+/// The volume (3D) or area (2D) of a grain of radius `r`: what a packing fraction counts.
+#[cfg(feature = "dim2")]
+pub fn grain_measure(r: f64) -> f64 {
+    std::f64::consts::PI * r * r
+}
+/// The volume (3D) or area (2D) of a grain of radius `r`: what a packing fraction counts.
+#[cfg(feature = "dim3")]
+pub fn grain_measure(r: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * r * r * r
+}
+
+/// Converts a vector to an array (for output files and the renderer).
+pub fn to_array(v: Vector) -> [f64; DIM] {
+    v.to_array()
+}

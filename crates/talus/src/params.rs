@@ -1,0 +1,90 @@
+//! Simulation parameters: every field documents its meaning, unit and default.
+
+use crate::math::{UP, Vector};
+use serde::{Deserialize, Serialize};
+
+/// How a grain's mass and rotational inertia follow from its radius and density.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MassModel {
+    /// `m = 4/3 pi rho r^3`, `J = 2/5 m r^2` (3D, and the 2D default: a planar monolayer of
+    /// spheres, which keeps the capillary Bond number of the 2D cut equal to the 3D one).
+    #[default]
+    Sphere,
+    /// 2D only: per metre of depth, `m = pi rho r^2`, `J = m r^2 / 2`.
+    Disc,
+}
+
+impl MassModel {
+    /// Mass (kg) and moment of inertia (kg m^2) of a grain of radius `r` (m) and density `rho`
+    /// (kg/m^3).
+    pub fn mass_inertia(self, r: f64, rho: f64) -> (f64, f64) {
+        use std::f64::consts::PI;
+        match self {
+            MassModel::Sphere => {
+                let m = 4.0 / 3.0 * PI * rho * r.powi(3);
+                (m, 0.4 * m * r * r)
+            }
+            MassModel::Disc => {
+                let m = PI * rho * r * r;
+                (m, 0.5 * m * r * r)
+            }
+        }
+    }
+}
+
+/// Settings of the non-smooth contact solver (`model.md` sections 2 and 4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverParams {
+    /// Weight of the end-of-step velocity in the position update, in [0.5, 1]. Default 0.5.
+    pub theta: f64,
+    /// Convergence threshold of the NLGS on the relative change of the impulses over a sweep,
+    /// in both the quadratic-mean and the max norm. Default 1e-4 (the usual LMGC90 setting).
+    pub tol: f64,
+    /// Largest number of NLGS sweeps in a step. Default 2000.
+    pub max_iter: u32,
+    /// Detection margin (m) added to the gap below which a pair enters the contact problem,
+    /// on top of the distance the pair can close within the step. Default 1e-5 m.
+    pub alert_distance: f64,
+    /// Largest speed (m/s) at which a residual overlap is pushed out: overlap left by
+    /// round-off is removed at a bounded rate so that no kinetic energy is injected into a
+    /// pile at rest. Default 1e-3 m/s.
+    pub max_push_speed: f64,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        SolverParams {
+            theta: 0.5,
+            tol: 1e-4,
+            max_iter: 2000,
+            alert_distance: 1e-5,
+            max_push_speed: 1e-3,
+        }
+    }
+}
+
+/// Global parameters of a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Gravitational acceleration (m/s^2). Default 9.81 m/s^2 downwards.
+    pub gravity: Vector,
+    /// Time step (s). Default 1e-4 s.
+    pub dt: f64,
+    /// Solver settings.
+    pub solver: SolverParams,
+    /// Mass model of the grains. Default [`MassModel::Sphere`].
+    pub mass_model: MassModel,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            gravity: -9.81 * UP,
+            dt: 1e-4,
+            solver: SolverParams::default(),
+            mass_model: MassModel::Sphere,
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! The one resources struct: everything the systems share that is not a component.
+
+use crate::geometry::CellGrid;
+use crate::materials::MaterialTable;
+use crate::params::Params;
+use crate::solver::{Contact, SolverBodies, WarmStart};
+use hecs::CommandBuffer;
+use std::time::Duration;
+
+/// Simulated time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Clock {
+    /// Time at the start of the current step (s).
+    pub time: f64,
+    /// Steps done.
+    pub step: u64,
+}
+
+/// What the last step measured of itself.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepStats {
+    /// NLGS sweeps.
+    pub iterations: u32,
+    /// Relative quadratic change of the impulses over the last sweep.
+    pub residual: f64,
+    /// Whether the solve converged within `max_iter`.
+    pub converged: bool,
+    /// Contacts in the problem (pairs within the alert distance).
+    pub contacts: usize,
+    /// Contacts carrying a normal impulse.
+    pub active_contacts: usize,
+    /// Largest overlap at the end of the step (m), from the linearised gaps.
+    pub max_overlap: f64,
+    /// Kinetic energy of the grains at the end of the step (J).
+    pub kinetic_energy: f64,
+}
+
+/// Wall-clock time spent in each system, in schedule order.
+#[derive(Clone, Debug, Default)]
+pub struct Profile {
+    /// `(system name, total time, calls)`.
+    pub systems: Vec<(String, Duration, u64)>,
+}
+
+impl Profile {
+    /// Adds one call of `name` that took `elapsed`.
+    pub fn record(&mut self, name: &str, elapsed: Duration) {
+        match self.systems.iter_mut().find(|(n, _, _)| n == name) {
+            Some((_, total, calls)) => {
+                *total += elapsed;
+                *calls += 1;
+            }
+            None => self.systems.push((name.to_owned(), elapsed, 1)),
+        }
+    }
+}
+
+/// The shared state of the systems. A system destructures the fields it uses on its first
+/// line, so that its signature shows its data.
+#[derive(Default)]
+pub struct Resources {
+    /// Global parameters.
+    pub params: Params,
+    /// Densities and friction coefficients.
+    pub materials: MaterialTable,
+    /// Simulated time.
+    pub clock: Clock,
+    /// The bodies of this step as dense arrays (filled by the broad phase).
+    pub bodies: SolverBodies,
+    /// The broad-phase grid.
+    pub grid: CellGrid,
+    /// Candidate pairs `[i, j]` of body indices within the alert distance (for a grain–wall
+    /// pair, `i` is the wall).
+    pub candidates: Vec<[u32; 2]>,
+    /// The contacts of the last solve, with their impulses.
+    pub contacts: Vec<Contact>,
+    /// Impulses of the last solve by pair, for the warm start.
+    pub warm_start: WarmStart,
+    /// What the last step measured of itself.
+    pub stats: StepStats,
+    /// Steps whose solve did not converge.
+    pub unconverged_steps: u64,
+    /// Time per system.
+    pub profile: Profile,
+    /// Structural changes requested by systems, applied between systems.
+    pub commands: CommandBuffer,
+    /// The next free [`crate::BodyId`].
+    pub next_id: u32,
+}

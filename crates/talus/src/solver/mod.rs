@@ -1,0 +1,11 @@
+//! The hot kernels of the contact solver, on dense arrays indexed by `u32`. Nothing here
+//! knows about hecs: the systems extract these arrays from the world once a step and write
+//! the result back once.
+
+mod bodies;
+mod contact;
+mod nlgs;
+
+pub use bodies::{BodyVelocity, SolverBodies};
+pub use contact::{Contact, Impulse, WarmStart, pair_key};
+pub use nlgs::{SolveReport, solve};

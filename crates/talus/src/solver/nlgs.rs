@@ -1,0 +1,112 @@
+//! Nonlinear Gauss–Seidel on the Signorini–Coulomb contact problem (`model.md` section 4).
+//!
+//! For round bodies the diagonal Delassus block `W_aa = H_a^T M^-1 H_a` of a contact is
+//! diagonal in (n, t), with `W_nn = 1/m_i + 1/m_j` and `W_tt = W_nn + r_i^2/J_i + r_j^2/J_j`.
+//! With the other contacts frozen, the relative velocity at the end of the step is
+//! `u^+ = u + W_aa (r^+ - r)`, and the local problem has the closed-form solution
+//!
+//! ```text
+//! normal:     g + dt u_n^+ >= 0,  r_n^+ - r_c >= 0,  complementary
+//!             => r_n^+ = max(r_c, r_n - (u_n + g / dt) / W_nn)   (g / dt: `Contact::bias`)
+//! tangential: |r_t^+| <= mu (r_n^+ - r_c), sticking when u_t^+ = 0, else sliding against u_t^+
+//!             => r_t^+ = proj_{|.| <= mu (r_n^+ - r_c)} (r_t - u_t / W_tt)
+//! ```
+//!
+//! Each update applies the impulse change to both bodies at once (walls have zero inverse
+//! mass, so they need no branch).
+
+use super::{Contact, SolverBodies};
+use crate::math::cross;
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveReport {
+    /// Sweeps done.
+    pub iterations: u32,
+    /// Relative quadratic change of the impulses over the last sweep.
+    pub residual: f64,
+    /// Relative max-norm change of the impulses over the last sweep.
+    pub residual_max: f64,
+    /// Whether both residuals fell below the tolerance.
+    pub converged: bool,
+}
+
+/// Applies the current impulses of `contacts` to the bodies' velocities (the warm start).
+pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
+    for c in contacts {
+        let p = c.impulse.r_n * c.n + c.impulse.r_t;
+        push(bodies, c, p);
+    }
+}
+
+/// Sweeps `contacts` until the impulses change by less than `tol` (relative, in both the
+/// quadratic-mean and the max norm) or `max_iter` sweeps are done; `bodies.vel` ends as the
+/// end-of-step velocities.
+pub fn solve(
+    bodies: &mut SolverBodies,
+    contacts: &mut [Contact],
+    tol: f64,
+    max_iter: u32,
+) -> SolveReport {
+    apply_impulses(bodies, contacts);
+    let mut report = SolveReport::default();
+    while report.iterations < max_iter {
+        let (mut sum_dr2, mut sum_r2, mut max_dr2, mut max_r2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for c in contacts.iter_mut() {
+            let dr2 = update(bodies, c);
+            let r2 = c.impulse.r_n * c.impulse.r_n + c.impulse.r_t.length_squared();
+            sum_dr2 += dr2;
+            sum_r2 += r2;
+            max_dr2 = max_dr2.max(dr2);
+            max_r2 = max_r2.max(r2);
+        }
+        report.iterations += 1;
+        (report.residual, report.residual_max) = if sum_r2 > 0.0 {
+            ((sum_dr2 / sum_r2).sqrt(), (max_dr2 / max_r2).sqrt())
+        } else {
+            (0.0, 0.0)
+        };
+        if report.residual < tol && report.residual_max < tol {
+            report.converged = true;
+            break;
+        }
+    }
+    report
+}
+
+/// The local Signorini–Coulomb update of one contact; returns the squared impulse change.
+#[inline]
+fn update(bodies: &mut SolverBodies, c: &mut Contact) -> f64 {
+    let u = c.relative_velocity(&bodies.vel);
+    let u_n = u.dot(c.n);
+    let u_t = u - u_n * c.n;
+    let old = c.impulse;
+    // r_n^+ = max(r_c, r_n - (u_n + g/dt) / W_nn)
+    let r_n = (old.r_n - (u_n + c.bias) * c.inv_w_nn).max(c.r_c);
+    // r_t^+ = proj_{|.| <= mu (r_n - r_c)} (r_t - u_t / W_tt)
+    let trial = old.r_t - u_t * c.inv_w_tt;
+    let bound = c.mu * (r_n - c.r_c);
+    let length = trial.length();
+    let r_t = if length > bound {
+        trial * (bound / length)
+    } else {
+        trial
+    };
+    c.impulse.r_n = r_n;
+    c.impulse.r_t = r_t;
+    let dp = (r_n - old.r_n) * c.n + (r_t - old.r_t);
+    push(bodies, c, dp);
+    dp.length_squared()
+}
+
+/// Applies the impulse `p` to body `j` and its opposite to body `i`.
+#[inline(always)]
+fn push(bodies: &mut SolverBodies, c: &Contact, p: crate::Vector) {
+    let (i, j) = (c.i as usize, c.j as usize);
+    let (mi, mj) = (bodies.inv_mass[i], bodies.inv_mass[j]);
+    let (ji, jj) = (bodies.inv_inertia[i], bodies.inv_inertia[j]);
+    bodies.vel[j].v += mj * p;
+    bodies.vel[j].w += jj * cross(c.a_j, p);
+    bodies.vel[i].v -= mi * p;
+    bodies.vel[i].w -= ji * cross(c.a_i, p);
+}
