@@ -1,1 +1,11 @@
-fn main() {}
+//! The `talus` binary.
+
+fn main() -> std::process::ExitCode {
+    match talus_cli::main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}

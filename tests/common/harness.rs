@@ -124,3 +124,77 @@ fn rained_box(seed: u64) -> App {
     }
     app
 }
+
+/// Parameters with capillary bridges of a fixed `volume` (m^3) under `gravity`; the rest of
+/// the law as the defaults (water on quartz, the published decay exponent).
+#[allow(dead_code)]
+fn capillary_params(volume: f64, gravity: Vector) -> Params {
+    let mut params = Params { gravity, ..Params::default() };
+    params.capillary.volume = talus::BridgeVolume::Absolute(volume);
+    params
+}
+
+/// Richefeu's law written out from model.md section 5, apart from the engine's code:
+/// `(F0, lambda, d_rupture)` of a bridge of volume `v` (m^3) between radii `r_i`, `r_j` (m).
+#[allow(dead_code)]
+fn richefeu(c: &talus::CapillaryParams, r_i: f64, r_j: f64, v: f64) -> (f64, f64, f64) {
+    let f0 = 2.0 * std::f64::consts::PI * (r_i * r_j).sqrt() * c.surface_tension * c.contact_angle.cos();
+    let r = if r_i > r_j { r_i / r_j } else { r_j / r_i };
+    let lambda = 0.9 * r.powf(c.decay_exponent) * (v * (r_i + r_j) / (2.0 * r_i * r_j)).sqrt();
+    let d_rupture = (1.0 + c.contact_angle / 2.0) * v.powf(1.0 / 3.0);
+    (f0, lambda, d_rupture)
+}
+
+/// The bridges of the world, by pair key.
+#[allow(dead_code)]
+fn bridges(app: &App) -> Vec<talus::Bridge> {
+    let mut all: Vec<talus::Bridge> = app.world.query::<&talus::Bridge>().iter().copied().collect();
+    all.sort_by_key(|b| b.key());
+    all
+}
+
+/// The gap between the surfaces of grains `a` and `b` (m).
+#[allow(dead_code)]
+fn gap_between(app: &App, a: talus::hecs::Entity, b: talus::hecs::Entity) -> f64 {
+    let grain = |e| {
+        let x = app.world.get::<&talus::Position>(e).unwrap().0;
+        (x, app.world.get::<&talus::Grain>(e).unwrap().radius)
+    };
+    let ((xa, ra), (xb, rb)) = (grain(a), grain(b));
+    xa.distance(xb) - ra - rb
+}
+
+/// The contact of the last solve between grains `a` and `b`, if they had one.
+#[allow(dead_code)]
+fn contact_between(app: &App, a: talus::hecs::Entity, b: talus::hecs::Entity) -> Option<talus::solver::Contact> {
+    let id = |e| app.world.get::<&talus::BodyId>(e).unwrap().0;
+    let key = talus::solver::pair_key(id(a), id(b));
+    app.resources.contacts.iter().find(|c| c.key == key).copied()
+}
+
+/// Sets the velocity of grain `e` (m/s).
+#[allow(dead_code)]
+fn set_velocity(app: &mut App, e: talus::hecs::Entity, v: Vector) {
+    app.world.get::<&mut talus::Velocity>(e).unwrap().0 = v;
+}
+
+/// A wet grain of `radius` held fixed at `position`: a grain of practically infinite mass
+/// whose position is restored, and whose velocity is set to `-g dt` (which gravity cancels
+/// within the step), before every step. It stays exactly still only with `theta = 1`, where
+/// the solve sees its position and velocity as those of the step's start.
+#[allow(dead_code)]
+fn spawn_anchor(app: &mut App, position: Vector, radius: f64) -> talus::hecs::Entity {
+    assert_eq!(app.resources.params.solver.theta, 1.0, "an anchor needs theta = 1");
+    let heavy = app.resources.materials.add("anchor", 1e15, 0.4);
+    let anchor = app.spawn_wet_grain(GrainSpec { material: heavy, ..grain_at(position, radius) });
+    app.schedule
+        .insert_before("broad_phase", "pin_anchor", move |world, res| {
+            let (x, v) = world
+                .query_one_mut::<(&mut talus::Position, &mut talus::Velocity)>(anchor)
+                .unwrap();
+            x.0 = position;
+            v.0 = -res.params.dt * res.params.gravity;
+        })
+        .unwrap();
+    anchor
+}

@@ -4,9 +4,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use talus_render::{
-    Camera, Frame, Grain, Label, Renderer, ScaleBar, Segment, encode_png, palette,
-};
+use talus_render::{Camera, Frame, Grain, Label, Renderer, ScaleBar, Segment, encode_png, palette};
 
 const GRAINS: usize = 20_000;
 /// Largest grain radius, m (d_max = 0.6 mm); radii are uniform in [R_MAX / 2, R_MAX].
@@ -88,32 +86,30 @@ fn frame_2d() -> Frame {
 /// 20 000 spheres heaped in a 15 mm cylinder, seen in perspective.
 fn frame_3d() -> Frame {
     let mut rng = Lcg(2);
-    let spacing = 2.0 * R_MAX;
+    // About the mean diameter, so that the lattice is as dense as the polydisperse packing.
+    let spacing = 1.5 * R_MAX;
     let radius = 7.5e-3;
     let n = (2.0 * radius / spacing) as i32;
     let mut grains = Vec::with_capacity(GRAINS);
-    'fill: for layer in 0.. {
+    for layer in 0..100 {
         let z = (layer as f32 + 0.5) * spacing * 0.82;
         for i in 0..n {
             for j in 0..n {
                 let x = -radius + (i as f32 + 0.5 * (layer % 2) as f32 + 0.5) * spacing;
                 let y = -radius + (j as f32 + 0.5) * spacing;
                 let r = (x * x + y * y).sqrt();
-                // A cone of slope 0.6 above a flat bed 4 mm deep.
-                if r > radius - R_MAX || z > 4e-3 + 0.6 * (radius - r) {
-                    continue;
-                }
-                grains.push(Grain {
-                    center: [x, y, z],
-                    radius: R_MAX * (0.5 + 0.5 * rng.next()),
-                    color: palette::viridis(z / 8e-3),
-                });
-                if grains.len() == GRAINS {
-                    break 'fill;
+                // A cone of slope 0.6 above a flat bed 8 mm deep.
+                if r <= radius - R_MAX && z <= 8e-3 + 0.6 * (radius - r) {
+                    grains.push(Grain {
+                        center: [x, y, z],
+                        radius: R_MAX * (0.5 + 0.5 * rng.next()),
+                        color: palette::viridis(z / 12e-3),
+                    });
                 }
             }
         }
     }
+    grains.truncate(GRAINS);
     let (labels, scale_bar) = overlay();
     Frame {
         width: 1920,
@@ -147,11 +143,18 @@ fn bench(c: &mut Criterion) {
             b.iter(|| encode_png(black_box(&img)).expect("encode"))
         });
         group.bench_function(format!("{name}_render_and_png"), |b| {
-            b.iter(|| encode_png(&renderer.render(black_box(&frame)).expect("render")).expect("encode"))
+            b.iter(|| {
+                encode_png(&renderer.render(black_box(&frame)).expect("render")).expect("encode")
+            })
         });
     }
     group.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // Criterion's plots need a system font through plotters; our plotters build has none.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

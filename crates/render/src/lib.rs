@@ -202,9 +202,12 @@ pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<(), RenderError> 
             format!("{} names no file", path.display()),
         )
     })?;
+    // Unique per process and call, so concurrent writers never share a temporary file.
+    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    tmp_name.push(format!(".{}-{n}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
     let result = std::fs::File::create(&tmp)
         .map_err(RenderError::from)

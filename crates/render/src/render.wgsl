@@ -85,7 +85,7 @@ struct SphereOut {
 fn sphere_vs(@builtin(vertex_index) vi: u32, grain: GrainIn) -> SphereOut {
     let c = (g.view * vec4<f32>(grain.center, 1.0)).xyz;
     let r = grain.radius;
-    let margin = 2.0 * px_at(-c.z);
+    let margin = px_at(-c.z);
     var u = vec3<f32>(1.0, 0.0, 0.0);
     var v = vec3<f32>(0.0, 1.0, 0.0);
     var s = r + margin;
@@ -144,12 +144,20 @@ fn sphere_fs(in: SphereOut) -> SphereFrag {
     let n = (hit - c) / r;
     let light = normalize(vec3<f32>(-0.4, 0.6, 0.7));
     let diffuse = max(dot(n, light), 0.0);
-    let specular = pow(max(dot(reflect(-light, n), -dir), 0.0), 32.0);
+    // Phong highlight of exponent 32 by repeated squaring: pow() is slow on CPU drivers.
+    let s1 = max(dot(reflect(-light, n), -dir), 0.0);
+    let s2 = s1 * s1;
+    let s4 = s2 * s2;
+    let s8 = s4 * s4;
+    let s16 = s8 * s8;
+    let specular = s16 * s16;
     let rgb = in.color.rgb * (0.3 + 0.7 * diffuse) + vec3<f32>(0.2 * specular);
-    let clip = g.proj * vec4<f32>(hit, 1.0);
+    // Only the z and w rows of the projection matter for the depth.
+    let z = g.proj[2].z * hit.z + g.proj[3].z;
+    let w = g.proj[2].w * hit.z + g.proj[3].w;
     var out: SphereFrag;
     out.color = vec4<f32>(rgb, in.color.a * coverage);
-    out.depth = clip.z / clip.w;
+    out.depth = z / w;
     return out;
 }
 

@@ -12,6 +12,8 @@ use crate::{Camera, Frame, Grain, RenderError, Segment, Triangle, overlay};
 const BACKEND_VAR: &str = "TALUS_WGPU_BACKEND";
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Quads are 4-vertex strips; the shaders compute their corners from the vertex index.
+const STRIP: wgpu::PrimitiveTopology = wgpu::PrimitiveTopology::TriangleStrip;
 
 /// A graphics API wgpu can drive on Linux, for pinning the adapter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,12 +191,14 @@ impl Renderer {
         ];
         // Discs blend in draw order; spheres own the depth buffer; segments and see-through
         // walls are depth-tested against the spheres without hiding each other.
-        let disc = pipelines.build::<Grain>("disc", GRAIN, strip(), false, wgpu::CompareFunction::Always);
-        let sphere = pipelines.build::<Grain>("sphere", GRAIN, strip(), true, wgpu::CompareFunction::Less);
+        let disc =
+            pipelines.build::<Grain>("disc", GRAIN, STRIP, false, wgpu::CompareFunction::Always);
+        let sphere =
+            pipelines.build::<Grain>("sphere", GRAIN, STRIP, true, wgpu::CompareFunction::Less);
         let segment = pipelines.build::<Segment>(
             "segment",
             SEGMENT,
-            strip(),
+            STRIP,
             false,
             wgpu::CompareFunction::LessEqual,
         );
@@ -394,7 +398,11 @@ fn depth_range(
     let spans = grains
         .iter()
         .map(|g| (g.center, g.radius))
-        .chain(segments.iter().flat_map(|s| [(s.a, s.width), (s.b, s.width)]))
+        .chain(
+            segments
+                .iter()
+                .flat_map(|s| [(s.a, s.width), (s.b, s.width)]),
+        )
         .chain(triangles.iter().flat_map(|t| t.p.map(|p| (p, 0.0))));
     spans
         .map(|(p, extent)| {
@@ -402,10 +410,6 @@ fn depth_range(
             (s - extent, s + extent)
         })
         .reduce(|(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
-}
-
-fn strip() -> wgpu::PrimitiveTopology {
-    wgpu::PrimitiveTopology::TriangleStrip
 }
 
 struct Pipelines<'a> {

@@ -1,10 +1,9 @@
 //! Camera maths: view and projection matrices, pixel footprint, the cut-away half-space.
 
+// wgpu's clip space is the DirectX one: y up, depth in [0, 1].
 use glam::camera::rh::proj::directx::{orthographic, perspective};
 use glam::camera::rh::view::{look_at_mat4, look_to_mat4};
 use glam::{Mat4, Vec3};
-
-// wgpu's clip space is the DirectX one: y up, depth in [0, 1].
 
 use crate::{Camera, RenderError};
 
@@ -30,12 +29,13 @@ pub(crate) struct Eye {
 }
 
 impl Eye {
+    /// Checks the camera and builds its view of a `width` x `height` image.
     pub fn new(camera: &Camera, width: u32, height: u32) -> Result<Eye, RenderError> {
         let aspect = width as f32 / height as f32;
         let invalid = |what: &str| Err(RenderError::InvalidFrame(format!("camera: {what}")));
         match *camera {
             Camera::Ortho2d { center, half_width } => {
-                if !(half_width > 0.0) {
+                if !positive(half_width) {
                     return invalid("half_width must be positive");
                 }
                 let view = Mat4::from_translation(Vec3::new(-center[0], -center[1], 0.0));
@@ -48,7 +48,7 @@ impl Eye {
                 half_width,
             } => {
                 let (origin, normal, up) = (Vec3::from(origin), Vec3::from(normal), Vec3::from(up));
-                if !(half_width > 0.0) {
+                if !positive(half_width) {
                     return invalid("half_width must be positive");
                 }
                 let Some(normal) = normal.try_normalize() else {
@@ -72,7 +72,7 @@ impl Eye {
                 fov_y_deg,
             } => {
                 let (eye, target) = (Vec3::from(eye), Vec3::from(target));
-                if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) {
+                if !positive(fov_y_deg) || fov_y_deg >= 180.0 {
                     return invalid("fov_y_deg must lie in (0, 180)");
                 }
                 let Some(forward) = (target - eye).try_normalize() else {
@@ -144,10 +144,19 @@ impl Eye {
                 hi + pad,
             )
         } else {
-            let far = if hi > 0.0 { hi + pad } else { 100.0 * self.reach };
+            let far = if hi > 0.0 {
+                hi + pad
+            } else {
+                100.0 * self.reach
+            };
             // A near plane far from the eye keeps depth precision; never behind the eye.
             let near = (lo - pad).max(far * 1e-4);
             perspective(self.fov_y, self.aspect, near, far)
         }
     }
+}
+
+/// Finite and above zero (NaN is neither).
+fn positive(v: f32) -> bool {
+    v.is_finite() && v > 0.0
 }

@@ -56,7 +56,9 @@ fn near_sphere_hides_far_sphere_in_either_order() {
     let far = sphere([0.0, 3.0, 0.0], 3.5, BLUE);
     let mut renderer = renderer();
     for grains in [vec![near, far], vec![far, near]] {
-        let img = renderer.render(&frame(front_view(), grains)).expect("render");
+        let img = renderer
+            .render(&frame(front_view(), grains))
+            .expect("render");
         assert_eq!(hue(&img, 80, 60), "red", "{}", renderer.adapter_info());
         // The far sphere is larger on screen: it shows around the near one.
         assert_eq!(hue(&img, 80, 60 - 36), "blue");
@@ -71,7 +73,9 @@ fn interpenetrating_spheres_cut_each_other_per_pixel() {
         sphere([-0.5, 0.0, 0.0], 1.0, RED),
         sphere([0.5, 0.0, 0.0], 1.0, BLUE),
     ];
-    let img = renderer().render(&frame(front_view(), grains)).expect("render");
+    let img = renderer()
+        .render(&frame(front_view(), grains))
+        .expect("render");
     assert_eq!(hue(&img, 80 - 6, 60), "red");
     assert_eq!(hue(&img, 80 + 6, 60), "blue");
 }

@@ -22,9 +22,15 @@ fn evolution_of_five_panels_has_the_layout_size() {
     assert_eq!(fig.dimensions(), evolution_size((100, 80), 5, 3));
     // The first panel sits below its label band; the sixth cell stays blank.
     let (gap, band) = (figure::GAP, figure::label_height(80));
-    assert_eq!(*fig.get_pixel(gap + 50, gap + band + 40), Rgba([200, 150, 80, 255]));
     assert_eq!(
-        *fig.get_pixel(gap + 2 * (100 + gap) + 50, gap + (80 + band + gap) + band + 40),
+        *fig.get_pixel(gap + 50, gap + band + 40),
+        Rgba([200, 150, 80, 255])
+    );
+    assert_eq!(
+        *fig.get_pixel(
+            gap + 2 * (100 + gap) + 50,
+            gap + (80 + band + gap) + band + 40
+        ),
         Rgba([255, 255, 255, 255])
     );
     // Some label ink is drawn in the first band.
@@ -40,15 +46,26 @@ fn line_plot_writes_a_png_of_the_requested_size() {
     let series = vec![
         (
             "left".to_string(),
-            (0..50).map(|i| (f64::from(i) * 0.1, 30.0 + f64::from(i).sqrt())).collect(),
+            (0..50)
+                .map(|i| (f64::from(i) * 0.1, 30.0 + f64::from(i).sqrt()))
+                .collect(),
         ),
         (
             "right".to_string(),
-            (0..50).map(|i| (f64::from(i) * 0.1, 32.0 - 0.05 * f64::from(i))).collect(),
+            (0..50)
+                .map(|i| (f64::from(i) * 0.1, 32.0 - 0.05 * f64::from(i)))
+                .collect(),
         ),
     ];
-    line_plot(&path, "Angle of repose", "t (s)", "angle (deg)", &series, (640, 400))
-        .expect("plot");
+    line_plot(
+        &path,
+        "Angle of repose",
+        "t (s)",
+        "angle (deg)",
+        &series,
+        (640, 400),
+    )
+    .expect("plot");
     let img = image::open(&path).expect("read the plot back");
     assert_eq!((img.width(), img.height()), (640, 400));
 }

@@ -88,7 +88,11 @@ fn scene_2d_matches_reference_image() {
     let differing = img
         .pixels()
         .zip(expected.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(&x, y)| x.abs_diff(y) > PIXEL_TOLERANCE))
+        .filter(|(a, b)| {
+            a.0.iter()
+                .zip(b.0)
+                .any(|(&x, y)| x.abs_diff(y) > PIXEL_TOLERANCE)
+        })
         .count();
     let fraction = differing as f64 / f64::from(img.width() * img.height());
     if fraction > MAX_DIFFERING {

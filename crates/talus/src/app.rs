@@ -1,7 +1,7 @@
 //! The application: a hecs world, the resources, and a schedule of named systems.
 
 use crate::components::{
-    AngularVelocity, BodyId, Grain, Orientation, Position, RotationLocked, Velocity, Wall,
+    AngularVelocity, BodyId, Grain, Orientation, Origin, Position, RotationLocked, Velocity, Wall, Wet,
 };
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;
@@ -32,11 +32,13 @@ pub enum ScheduleError {
 }
 
 impl Schedule {
-    /// The standard NSCD step: `wall_lift -> broad_phase -> nscd_solve -> measure`.
+    /// The standard NSCD step:
+    /// `wall_lift -> broad_phase -> capillary -> nscd_solve -> measure`.
     pub fn standard() -> Self {
         let mut s = Schedule::default();
         s.push("wall_lift", systems::wall_lift);
         s.push("broad_phase", systems::broad_phase);
+        s.push("capillary", systems::capillary);
         s.push("nscd_solve", systems::nscd_solve);
         s.push("measure", systems::measure);
         s
@@ -179,6 +181,7 @@ impl App {
                 material: spec.material,
             },
             Position(spec.position),
+            Origin(spec.position),
             Velocity(spec.velocity),
             Orientation(IDENTITY),
             AngularVelocity(ANG_ZERO),
@@ -192,6 +195,36 @@ impl App {
             .insert_one(e, RotationLocked)
             .expect("the grain was just spawned");
         e
+    }
+
+    /// Spawns a wet grain: it forms capillary bridges with the wet grains it touches.
+    pub fn spawn_wet_grain(&mut self, spec: GrainSpec) -> Entity {
+        let e = self.spawn_grain(spec);
+        self.make_wet(e);
+        e
+    }
+
+    /// Makes the grain `entity` wet (bridges form from its next touch on).
+    ///
+    /// # Panics
+    /// If `entity` does not exist.
+    pub fn make_wet(&mut self, entity: Entity) {
+        self.world
+            .insert_one(entity, Wet)
+            .expect("make_wet needs a live grain");
+    }
+
+    /// Makes every grain wet.
+    pub fn make_all_wet(&mut self) {
+        let grains: Vec<Entity> = self
+            .world
+            .query::<(Entity, &Grain)>()
+            .iter()
+            .map(|(e, _)| e)
+            .collect();
+        for e in grains {
+            self.make_wet(e);
+        }
     }
 
     /// Spawns a fixed wall of `shape` at `position` with orientation `rotation`.

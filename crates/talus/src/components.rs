@@ -17,6 +17,11 @@ pub struct BodyId(pub u32);
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Position(pub Vector);
 
+/// Where a grain was at the start of the experiment (m): what the initial-layer colours of a
+/// render show, like strata of coloured sand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Origin(pub Vector);
+
 /// Orientation of a grain or a wall.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Orientation(pub Rotation);
@@ -53,4 +58,34 @@ pub struct Wall {
     pub shape: WallShape,
     /// Material, for the friction table.
     pub material: MaterialId,
+}
+
+/// Marks a wet grain: two wet grains that touch form a capillary [`Bridge`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Wet;
+
+/// A capillary bridge between two bodies (two wet grains, or a wet grain and a wall when
+/// grain–wall bridges are on), an entity of its own. It forms when they touch and breaks for
+/// good once their gap exceeds `d_rupture`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bridge {
+    /// The body of the smaller id.
+    pub a: hecs::Entity,
+    /// The body of the larger id.
+    pub b: hecs::Entity,
+    /// The ids of `a` and `b`, in increasing order.
+    pub ids: [BodyId; 2],
+    /// Liquid volume (m^3).
+    pub volume: f64,
+    /// Gap beyond which the bridge breaks (m).
+    pub d_rupture: f64,
+    /// Simulated time at the start of the step in which it formed (s).
+    pub formed_at: f64,
+}
+
+impl Bridge {
+    /// The pair key of its bodies ([`crate::solver::pair_key`]).
+    pub fn key(&self) -> u64 {
+        crate::solver::pair_key(self.ids[0].0, self.ids[1].0)
+    }
 }

@@ -1,3 +1,4 @@
+#![cfg_attr(feature = "dim2", doc = include_str!("../../../README.md"))]
 //! # talus
 //!
 //! A simulator of dry and wet granular materials by Non-Smooth Contact Dynamics
@@ -10,7 +11,7 @@
 //!
 //! The simulation is an ECS application on `hecs`: grains and walls are entities, and each
 //! step runs an ordered, editable list of named systems
-//! (`wall_lift -> broad_phase -> nscd_solve -> measure`), see [`Schedule`].
+//! (`wall_lift -> broad_phase -> capillary -> nscd_solve -> measure`), see [`Schedule`].
 #![warn(missing_docs)]
 
 #[cfg(all(feature = "dim2", feature = "dim3"))]
@@ -19,11 +20,15 @@ compile_error!("talus is built for one dimension at a time: use talus2d or talus
 compile_error!("build talus through talus2d (feature dim2) or talus3d (feature dim3)");
 
 mod app;
+pub mod capillary;
 pub mod components;
 pub mod geometry;
 mod materials;
 pub mod math;
+pub mod output;
+pub mod scenario;
 pub mod scenes;
+pub mod snapshot;
 pub mod measure;
 mod params;
 mod resources;
@@ -32,6 +37,7 @@ pub mod systems;
 
 pub use hecs;
 pub use app::{App, GrainSpec, Schedule, ScheduleError, SystemFn};
+pub use capillary::{BridgeVolume, CapillaryParams};
 pub use components::*;
 pub use geometry::WallShape;
 pub use materials::{MaterialId, MaterialTable};

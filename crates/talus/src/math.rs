@@ -154,7 +154,28 @@ pub fn grain_measure(r: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * r * r * r
 }
 
-/// Converts a vector to an array (for output files and the renderer).
-pub fn to_array(v: Vector) -> [f64; DIM] {
-    v.to_array()
+
+/// Unit horizontal directions around the vertical axis: the two sides (-x, +x) in 2D, 24
+/// azimuths in 3D. A horizontal circle of radius `r` is `r` times these.
+#[cfg(feature = "dim2")]
+pub fn horizontal_ring() -> Vec<Vector> {
+    vec![-Vector::X, Vector::X]
+}
+/// Unit horizontal directions around the vertical axis: the two sides (-x, +x) in 2D, 24
+/// azimuths in 3D. A horizontal circle of radius `r` is `r` times these.
+#[cfg(feature = "dim3")]
+pub fn horizontal_ring() -> Vec<Vector> {
+    (0..24)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 24.0;
+            Vector::new(a.cos(), a.sin(), 0.0)
+        })
+        .collect()
+}
+
+/// A vector as three coordinates (z = 0 in 2D), for dimension-free consumers.
+pub fn to_xyz(v: Vector) -> [f64; 3] {
+    let mut xyz = [0.0; 3];
+    xyz[..DIM].copy_from_slice(&v.to_array());
+    xyz
 }

@@ -1,5 +1,6 @@
 //! Simulation parameters: every field documents its meaning, unit and default.
 
+use crate::capillary::CapillaryParams;
 use crate::math::{UP, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -76,6 +77,8 @@ pub struct Params {
     pub solver: SolverParams,
     /// Mass model of the grains. Default [`MassModel::Sphere`].
     pub mass_model: MassModel,
+    /// Capillary bridges between wet grains. Default [`CapillaryParams::default`].
+    pub capillary: CapillaryParams,
 }
 
 impl Default for Params {
@@ -85,6 +88,7 @@ impl Default for Params {
             dt: 1e-4,
             solver: SolverParams::default(),
             mass_model: MassModel::Sphere,
+            capillary: CapillaryParams::default(),
         }
     }
 }

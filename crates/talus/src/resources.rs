@@ -5,6 +5,7 @@ use crate::materials::MaterialTable;
 use crate::params::Params;
 use crate::solver::{Contact, SolverBodies, WarmStart};
 use hecs::CommandBuffer;
+use rustc_hash::FxHashMap;
 use std::time::Duration;
 
 /// Simulated time.
@@ -33,6 +34,11 @@ pub struct StepStats {
     pub max_overlap: f64,
     /// Kinetic energy of the grains at the end of the step (J).
     pub kinetic_energy: f64,
+    /// Capillary bridges in the step (grain–grain and grain–wall).
+    pub bridges: usize,
+    /// `2 N_b / N`: the grain–grain bridges, each counted at both ends, per grain
+    /// (dimensionless; 0 without grains), as in [`crate::measure::Coordination`].
+    pub bridges_per_grain: f64,
 }
 
 /// Wall-clock time spent in each system, in schedule order.
@@ -69,9 +75,12 @@ pub struct Resources {
     pub bodies: SolverBodies,
     /// The broad-phase grid.
     pub grid: CellGrid,
-    /// Candidate pairs `[i, j]` of body indices within the alert distance (for a grain–wall
-    /// pair, `i` is the wall).
+    /// Candidate pairs `[i, j]` of body indices within the alert distance, or bridged and
+    /// within their rupture distance (for a grain–wall pair, `i` is the wall).
     pub candidates: Vec<[u32; 2]>,
+    /// The cohesive impulse `r_c = f_c(g^n) dt` (N s, <= 0) of every bridge of the step, by
+    /// the [`crate::solver::pair_key`] of its bodies' ids (filled by the capillary system).
+    pub cohesion: FxHashMap<u64, f64>,
     /// The contacts of the last solve, with their impulses.
     pub contacts: Vec<Contact>,
     /// Impulses of the last solve by pair, for the warm start.

@@ -1,6 +1,6 @@
 //! Signed distance from a grain to a wall.
 
-use crate::math::{Pose, UP, Vector, parry};
+use crate::math::{DIM, Pose, UP, Vector, horizontal_ring, parry};
 use parry::shape::SharedShape;
 
 /// The geometry of a wall, in the wall's frame.
@@ -90,6 +90,60 @@ impl WallShape {
             WallShape::Shape(shape) => shape.compute_aabb(pose).mins.dot(UP),
             WallShape::Enclosure { half_height, .. } => {
                 pose.transform_point(-*half_height * UP).dot(UP)
+            }
+        }
+    }
+
+    /// Line segments that draw the wall at `pose`, unbounded walls cut `reach` (m) from
+    /// their origin.
+    pub fn outline(&self, pose: &Pose, reach: f64) -> Vec<[Vector; 2]> {
+        match self {
+            WallShape::Enclosure {
+                radius,
+                half_height,
+            } => {
+                let ring: Vec<Vector> = horizontal_ring().iter().map(|&d| *radius * d).collect();
+                let at = |p: Vector, h: f64| pose.transform_point(p + h * UP);
+                let mut lines: Vec<[Vector; 2]> = ring
+                    .iter()
+                    .map(|&p| [at(p, -half_height), at(p, *half_height)])
+                    .collect();
+                if DIM == 3 {
+                    for (k, &p) in ring.iter().enumerate() {
+                        let q = ring[(k + 1) % ring.len()];
+                        for h in [-half_height, *half_height] {
+                            lines.push([at(p, h), at(q, h)]);
+                        }
+                    }
+                }
+                lines
+            }
+            WallShape::Shape(shape) => {
+                if let Some(plane) = shape.as_halfspace() {
+                    let n = pose.transform_vector(plane.normal);
+                    return horizontal_ring()
+                        .iter()
+                        .map(|&d| {
+                            let t = (d - d.dot(n) * n).normalize_or_zero();
+                            [pose.translation + reach * t, pose.translation - reach * t]
+                        })
+                        .collect();
+                }
+                if let Some(segment) = shape.as_segment() {
+                    return vec![[pose.transform_point(segment.a), pose.transform_point(segment.b)]];
+                }
+                // anything else: the edges of its bounding box
+                let aabb = shape.compute_aabb(pose);
+                let corner = |bits: usize| {
+                    Vector::from_array(std::array::from_fn(|d| {
+                        if bits >> d & 1 == 1 { aabb.maxs[d] } else { aabb.mins[d] }
+                    }))
+                };
+                (0..1usize << DIM)
+                    .flat_map(|a| (0..DIM).map(move |d| (a, a | 1 << d)))
+                    .filter(|&(a, b)| a != b)
+                    .map(|(a, b)| [corner(a), corner(b)])
+                    .collect()
             }
         }
     }

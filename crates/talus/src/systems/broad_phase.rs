@@ -1,16 +1,19 @@
 //! `broad_phase`: extracts the dense body arrays and lists the candidate contacts.
 
 use crate::components::{
-    AngularVelocity, BodyId, Grain, Orientation, Position, RotationLocked, Velocity, Wall,
+    AngularVelocity, BodyId, Bridge, Grain, Orientation, Position, RotationLocked, Velocity, Wall,
 };
 use crate::math::pose;
 use crate::resources::Resources;
-use crate::solver::{BodyVelocity, SolverBodies};
+use crate::solver::{BodyVelocity, SolverBodies, pair_key};
 use hecs::{Entity, World};
+use rustc_hash::FxHashMap;
 
 /// Fills `res.bodies` from the world (grains sorted by id, then walls) and lists in
 /// `res.candidates` every grain–grain and grain–wall pair whose gap is within the alert
-/// distance: the detection margin plus what the pair can close within the step.
+/// distance (the detection margin plus what the pair can close within the step) or, for a
+/// bridged pair, within the bridge's rupture distance: the solve applies the bridge's
+/// attraction through the pair's contact.
 pub fn broad_phase(world: &mut World, res: &mut Resources) {
     let Resources {
         params,
@@ -23,25 +26,53 @@ pub fn broad_phase(world: &mut World, res: &mut Resources) {
     let dt = params.dt;
     let reach = 2.0 * (bodies.max_speed() * dt + params.gravity.length() * dt * dt);
     let alert = params.solver.alert_distance + reach;
+    let rupture: FxHashMap<u64, f64> = world
+        .query::<&Bridge>()
+        .iter()
+        .map(|b| (b.key(), b.d_rupture))
+        .collect();
+    let search = rupture.values().copied().fold(alert, f64::max);
+    let keep = |i: usize, j: usize, gap: f64| {
+        gap <= alert
+            || rupture
+                .get(&pair_key(bodies.id[i], bodies.id[j]))
+                .is_some_and(|&d| gap <= d)
+    };
     candidates.clear();
 
     let positions = &bodies.x[..bodies.grains];
-    grid.build(positions, 2.0 * bodies.max_radius() + alert);
+    grid.build(positions, 2.0 * bodies.max_radius() + search);
     grid.for_each_pair(positions, |i, j| {
-        let (i, j) = (i as usize, j as usize);
-        let gap = positions[i].distance(positions[j]) - bodies.radius[i] - bodies.radius[j];
-        if gap <= alert {
-            candidates.push([i as u32, j as u32]);
+        let (iu, ju) = (i as usize, j as usize);
+        if gap(bodies, iu, ju).is_some_and(|g| keep(iu, ju, g)) {
+            candidates.push([i, j]);
         }
     });
-    for (k, (shape, pose)) in bodies.walls.iter().enumerate() {
-        let wall = (bodies.grains + k) as u32;
-        for (j, (&x, &r)) in positions.iter().zip(&bodies.radius).enumerate() {
-            if shape.contact(pose, x, r).is_some_and(|c| c.gap <= alert) {
-                candidates.push([wall, j as u32]);
+    for wall in bodies.grains..bodies.len() {
+        for j in 0..bodies.grains {
+            if gap(bodies, wall, j).is_some_and(|g| keep(wall, j, g)) {
+                candidates.push([wall as u32, j as u32]);
             }
         }
     }
+}
+
+/// The gap (m) between bodies `i` and `j` at the start of the step: between the surfaces of
+/// two grains, or between a wall (either index) and a grain; `None` where the grain is
+/// beyond the wall's extent.
+pub(crate) fn gap(bodies: &SolverBodies, i: usize, j: usize) -> Option<f64> {
+    let (wall, grain) = match (i < bodies.grains, j < bodies.grains) {
+        (true, true) => {
+            let d = bodies.x[i].distance(bodies.x[j]);
+            return Some(d - bodies.radius[i] - bodies.radius[j]);
+        }
+        (false, _) => (i, j),
+        (true, false) => (j, i),
+    };
+    let (shape, pose) = &bodies.walls[wall - bodies.grains];
+    shape
+        .contact(pose, bodies.x[grain], bodies.radius[grain])
+        .map(|c| c.gap)
 }
 
 /// Copies the grains (sorted by [`BodyId`]) and then the walls into the dense arrays.
@@ -70,7 +101,9 @@ fn gather(world: &World, bodies: &mut SolverBodies) {
         bodies.vel.push(BodyVelocity { v, w });
         bodies.radius.push(grain.radius);
         bodies.inv_mass.push(1.0 / grain.mass);
-        bodies.inv_inertia.push(if locked { 0.0 } else { 1.0 / grain.inertia });
+        bodies
+            .inv_inertia
+            .push(if locked { 0.0 } else { 1.0 / grain.inertia });
         bodies.material.push(grain.material);
     }
     bodies.grains = bodies.x.len();

@@ -1,11 +1,13 @@
 //! The systems, one file each, in the order the standard schedule runs them.
 
 mod broad_phase;
+mod capillary;
 mod measure;
 mod nscd_solve;
 mod wall_lift;
 
 pub use broad_phase::broad_phase;
+pub use capillary::capillary;
 pub use measure::measure;
 pub use nscd_solve::nscd_solve;
 pub use wall_lift::{Lift, wall_lift};

@@ -13,6 +13,7 @@ use crate::params::Params;
 use crate::resources::{Resources, StepStats};
 use crate::solver::{BodyVelocity, Contact, Impulse, SolverBodies, WarmStart, pair_key, solve};
 use hecs::World;
+use rustc_hash::FxHashMap;
 
 /// Solves the contact problem of the step, integrates the bodies and writes them back.
 pub fn nscd_solve(world: &mut World, res: &mut Resources) {
@@ -23,6 +24,7 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         candidates,
         contacts,
         warm_start,
+        cohesion,
         stats,
         unconverged_steps,
         ..
@@ -40,13 +42,11 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     for b in &mut bodies.vel[..bodies.grains] {
         b.v += dt * params.gravity;
     }
-    prepare(bodies, &x_mid, candidates, params, materials, warm_start, contacts);
-    let report = solve(
-        bodies,
-        contacts,
-        params.solver.tol,
-        params.solver.max_iter,
-    );
+    contacts.clear();
+    contacts.extend(prepare(
+        bodies, &x_mid, candidates, params, materials, warm_start, cohesion,
+    ));
+    let report = solve(bodies, contacts, params.solver.tol, params.solver.max_iter);
 
     warm_start.clear();
     let mut max_overlap = 0.0f64;
@@ -72,24 +72,23 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     integrate(world, bodies, &start, dt, theta);
 }
 
-/// Builds the contacts of the candidate pairs at the predicted configuration `x_mid`, warm
-/// started from the previous step's impulses.
-fn prepare(
-    bodies: &SolverBodies,
-    x_mid: &[Vector],
-    candidates: &[[u32; 2]],
+/// The contacts of the candidate pairs at the predicted configuration `x_mid`, warm started
+/// from the previous step's impulses, with the cohesive impulse of their bridge (0 if none).
+fn prepare<'a>(
+    bodies: &'a SolverBodies,
+    x_mid: &'a [Vector],
+    candidates: &'a [[u32; 2]],
     params: &Params,
-    materials: &MaterialTable,
-    warm_start: &WarmStart,
-    contacts: &mut Vec<Contact>,
-) {
+    materials: &'a MaterialTable,
+    warm_start: &'a WarmStart,
+    cohesion: &'a FxHashMap<u64, f64>,
+) -> impl Iterator<Item = Contact> + 'a {
     let (dt, lead) = (params.dt, (1.0 - params.solver.theta) * params.dt);
     let push_limit = params.solver.max_push_speed * dt;
     let wall_poses: Vec<_> = (bodies.grains..bodies.len())
         .map(|k| pose(x_mid[k], rotate(bodies.q[k], bodies.vel[k].w, lead)))
         .collect();
-    contacts.clear();
-    contacts.extend(candidates.iter().filter_map(|&[i, j]| {
+    candidates.iter().filter_map(move |&[i, j]| {
         let (iu, ju) = (i as usize, j as usize);
         let r_j = bodies.radius[ju];
         let (n, gap, a_i) = if iu < bodies.grains {
@@ -107,10 +106,12 @@ fn prepare(
         let w_nn = im[iu] + im[ju];
         let w_tt = w_nn + a_i.length_squared() * ij[iu] + a_j.length_squared() * ij[ju];
         let key = pair_key(bodies.id[iu], bodies.id[ju]);
-        let impulse = warm_start.get(&key).map_or(Impulse::default(), |w| Impulse {
-            r_n: w.r_n,
-            r_t: w.r_t - w.r_t.dot(n) * n,
-        });
+        let impulse = warm_start
+            .get(&key)
+            .map_or(Impulse::default(), |w| Impulse {
+                r_n: w.r_n,
+                r_t: w.r_t - w.r_t.dot(n) * n,
+            });
         Some(Contact {
             i,
             j,
@@ -122,11 +123,11 @@ fn prepare(
             inv_w_nn: 1.0 / w_nn,
             inv_w_tt: 1.0 / w_tt,
             mu: materials.friction(bodies.material[iu], bodies.material[ju]),
-            r_c: 0.0,
+            r_c: cohesion.get(&key).copied().unwrap_or(0.0),
             impulse,
             key,
         })
-    }));
+    })
 }
 
 /// `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1})` for every body, written back to
@@ -143,9 +144,12 @@ fn integrate(
         let v = (1.0 - theta) * b0.v + theta * b1.v;
         let w = (1.0 - theta) * b0.w + theta * b1.w;
         let (x, q, vel, ang) = world
-            .query_one_mut::<(&mut Position, &mut Orientation, &mut Velocity, &mut AngularVelocity)>(
-                entity,
-            )
+            .query_one_mut::<(
+                &mut Position,
+                &mut Orientation,
+                &mut Velocity,
+                &mut AngularVelocity,
+            )>(entity)
             .expect("bodies are gathered from the world this step");
         x.0 = bodies.x[k] + dt * v;
         q.0 = rotate(bodies.q[k], w, dt);

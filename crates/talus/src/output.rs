@@ -1,0 +1,207 @@
+//! A scenario run to its end with its outputs: `series.csv` (a row per output interval) and
+//! `summary.json`, both in the run folder.
+
+use crate::app::App;
+use crate::components::{Grain, Position};
+use crate::scenario::{Scenario, ScenarioError};
+use serde::Serialize;
+use std::hash::Hasher;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario is wrong.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// An output could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// Where a run stands, for a progress display.
+#[derive(Clone, Copy, Debug)]
+pub struct RunStatus {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Simulated time at the end (s).
+    pub duration: f64,
+    /// Steps done.
+    pub steps: u64,
+}
+
+/// The final state of a run.
+#[derive(Clone, Debug, Serialize)]
+pub struct FinalState {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Kinetic energy of the grains (J).
+    pub kinetic_energy_j: f64,
+    /// A hash of the bits of the final positions: equal hashes, identical runs.
+    pub state_hash: String,
+}
+
+/// How the run went.
+#[derive(Clone, Debug, Serialize)]
+pub struct Perf {
+    /// Time steps.
+    pub steps: u64,
+    /// Wall-clock time (s).
+    pub wall_s: f64,
+    /// Mean NLGS sweeps per step.
+    pub mean_iterations: f64,
+    /// Steps whose solve did not converge.
+    pub unconverged_steps: u64,
+    /// Largest overlap seen at the end of a step, over the smallest radius.
+    pub max_overlap_rel: f64,
+    /// Wall-clock time per system (s), in schedule order.
+    pub systems_s: Vec<(String, f64)>,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The scenario file.
+    pub scenario: String,
+    /// Number of dimensions.
+    pub dim: usize,
+    /// Number of grains at the start.
+    pub grains: usize,
+    /// The scenario's seed.
+    pub seed: u64,
+    /// The final state.
+    #[serde(rename = "final")]
+    pub end: FinalState,
+    /// Performance.
+    pub perf: Perf,
+}
+
+const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,iterations,residual,converged,max_overlap_m,unconverged_steps";
+
+/// Runs `scenario` to its end, writing `series.csv` and `summary.json` into `out`, and
+/// reporting each output row to `progress`.
+pub fn run(scenario: &Scenario, out: &Path, mut progress: impl FnMut(RunStatus)) -> Result<Summary, RunError> {
+    let mut app = scenario.build()?;
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| RunError::Io { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let series_path = out.join("series.csv");
+    let mut series = std::io::BufWriter::new(std::fs::File::create(&series_path).map_err(io(&series_path))?);
+    writeln!(series, "{SERIES_HEADER}").map_err(io(&series_path))?;
+
+    let grains = app.grain_count();
+    let r_min = smallest_radius(&app);
+    let started = Instant::now();
+    let (mut iterations, mut worst_overlap, mut interval_overlap) = (0u64, 0.0f64, 0.0f64);
+    let dt = app.resources.params.dt;
+    let steps_per_row = (scenario.output_interval / dt).round().max(1.0) as u64;
+    let total_steps = (scenario.duration / dt).round() as u64;
+    while app.resources.clock.step < total_steps {
+        app.step();
+        let stats = app.resources.stats;
+        iterations += u64::from(stats.iterations);
+        interval_overlap = interval_overlap.max(stats.max_overlap);
+        let clock = app.resources.clock;
+        if clock.step % steps_per_row == 0 || clock.step == total_steps {
+            writeln!(
+                series,
+                "{},{},{},{},{},{},{},{},{}",
+                clock.time,
+                stats.kinetic_energy,
+                stats.contacts,
+                stats.active_contacts,
+                stats.iterations,
+                stats.residual,
+                u8::from(stats.converged),
+                interval_overlap,
+                app.resources.unconverged_steps
+            )
+            .map_err(io(&series_path))?;
+            // a row per interval is cheap to flush, and lets a long run be watched
+            series.flush().map_err(io(&series_path))?;
+            worst_overlap = worst_overlap.max(interval_overlap);
+            interval_overlap = 0.0;
+            progress(RunStatus {
+                time: clock.time,
+                duration: scenario.duration,
+                steps: clock.step,
+            });
+        }
+    }
+    series.flush().map_err(io(&series_path))?;
+
+    let steps = app.resources.clock.step;
+    let summary = Summary {
+        scenario: scenario.file.display().to_string(),
+        dim: crate::DIM,
+        grains,
+        seed: scenario.seed,
+        end: FinalState {
+            time_s: app.resources.clock.time,
+            kinetic_energy_j: app.resources.stats.kinetic_energy,
+            state_hash: state_hash(&app),
+        },
+        perf: Perf {
+            steps,
+            wall_s: started.elapsed().as_secs_f64(),
+            mean_iterations: iterations as f64 / steps.max(1) as f64,
+            unconverged_steps: app.resources.unconverged_steps,
+            max_overlap_rel: worst_overlap / r_min,
+            systems_s: app
+                .resources
+                .profile
+                .systems
+                .iter()
+                .map(|(name, total, _)| (name.clone(), total.as_secs_f64()))
+                .collect(),
+        },
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("the summary is plain data");
+    let summary_path = out.join("summary.json");
+    write_atomic(&summary_path, json.as_bytes()).map_err(io(&summary_path))?;
+    Ok(summary)
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so that a killed run
+/// never leaves a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(tmp, path)
+}
+
+fn smallest_radius(app: &App) -> f64 {
+    app.world
+        .query::<&Grain>()
+        .iter()
+        .map(|g| g.radius)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A hash of the bits of every grain's position, in id order.
+pub fn state_hash(app: &App) -> String {
+    let mut grains: Vec<_> = app
+        .world
+        .query::<(&crate::BodyId, &Grain, &Position)>()
+        .iter()
+        .map(|(id, _, x)| (id.0, x.0))
+        .collect();
+    grains.sort_by_key(|g| g.0);
+    let mut hasher = rustc_hash::FxHasher::default();
+    for (id, x) in grains {
+        hasher.write_u32(id);
+        for c in x.to_array() {
+            hasher.write_u64(c.to_bits());
+        }
+    }
+    format!("{:016x}", hasher.finish())
+}

@@ -1,0 +1,549 @@
+//! Scenario files in TOML: what to simulate, read with every key checked.
+//!
+//! Unknown keys, missing keys and wrong types are refused by the parser; values out of range
+//! (a zero radius, `dt <= 0`, negative friction, NaN, grains overlapping a wall) by
+//! [`Scenario::build`]. Every error names the file and the key.
+
+use crate::app::{App, GrainSpec};
+use crate::geometry::WallShape;
+use crate::materials::{MaterialId, MaterialTable};
+use crate::math::{DIM, IDENTITY, Vector, parry, pose};
+use crate::params::{MassModel, Params, SolverParams};
+use crate::scenes::{Region, lattice_fill, random_fill};
+use crate::systems::Lift;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A scenario error: the file, the key and what is wrong.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {key}: {message}", file.display())]
+pub struct ScenarioError {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// The key at fault, as a dotted path (`grains[0].fill.radius`).
+    pub key: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Number of dimensions the scenario is written for: 2 or 3.
+    pub dim: usize,
+    /// Seed of every random choice (the fills default to it). Default 1.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Gravitational acceleration (m/s^2). Default 9.81 m/s^2 down.
+    #[serde(default = "default_gravity")]
+    pub gravity: Vector,
+    /// Interval between two output rows and snapshots (s).
+    pub output_interval: f64,
+    /// Mass model of the grains. Default `sphere`.
+    #[serde(default)]
+    pub mass_model: MassModel,
+    /// Solver settings (each has a default).
+    #[serde(default)]
+    pub solver: SolverParams,
+    /// The materials.
+    #[serde(rename = "material")]
+    pub materials: Vec<MaterialSpec>,
+    /// Friction coefficients of material pairs; a pair not listed gets `default_friction`.
+    #[serde(default)]
+    pub friction: Vec<FrictionSpec>,
+    /// The Coulomb coefficient of pairs not listed in `friction`.
+    pub default_friction: f64,
+    /// The walls.
+    #[serde(default, rename = "wall")]
+    pub walls: Vec<WallSpec>,
+    /// The grain sets.
+    #[serde(default)]
+    pub grains: Vec<GrainSet>,
+    /// Where the scenario was read from (set by [`Scenario::load`]).
+    #[serde(skip)]
+    pub file: PathBuf,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+fn default_gravity() -> Vector {
+    Params::default().gravity
+}
+
+/// A material.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Its name, used by walls and grain sets.
+    pub name: String,
+    /// Density (kg/m^3). Unused for walls.
+    pub density: f64,
+}
+
+/// The friction coefficient of a pair of materials.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// The two materials.
+    pub between: [String; 2],
+    /// The (dimensionless) Coulomb coefficient.
+    pub mu: f64,
+}
+
+/// A kinematic wall.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// Its geometry.
+    pub shape: ShapeSpec,
+    /// Its material.
+    pub material: String,
+    /// A constant lift: the wall moves at `lift.velocity` from `lift.start` on and is removed
+    /// once it clears every grain. Absent: the wall is fixed.
+    #[serde(default)]
+    pub lift: Option<LiftSpec>,
+}
+
+/// A wall's lift.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LiftSpec {
+    /// Velocity (m/s).
+    pub velocity: Vector,
+    /// Start time (s). Default 0.
+    #[serde(default)]
+    pub start: f64,
+}
+
+/// The geometry of a wall.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// A plane through `point` with the grains on the side of `normal`.
+    Plane {
+        /// A point of the plane (m).
+        point: Vector,
+        /// The normal pointing towards the grains.
+        normal: Vector,
+    },
+    /// A segment (2D) from `a` to `b` (m).
+    Segment {
+        /// First end (m).
+        a: Vector,
+        /// Second end (m).
+        b: Vector,
+    },
+    /// A solid box with the grains outside.
+    Box {
+        /// Centre (m).
+        center: Vector,
+        /// Half-sizes (m).
+        half_extents: Vector,
+    },
+    /// The inner surface of a vertical cylinder (3D) or of a vertical channel (2D: two walls),
+    /// with the grains inside.
+    Cylinder {
+        /// Centre of the axis at mid-height (m).
+        center: Vector,
+        /// Inner radius (m).
+        radius: f64,
+        /// Height (m).
+        height: f64,
+    },
+    /// A triangle mesh (3D) or a polyline (2D).
+    Mesh {
+        /// Vertices (m).
+        vertices: Vec<Vector>,
+        /// Triangles (3D, three vertex indices each) or segments (2D, two each).
+        indices: Vec<Vec<u32>>,
+    },
+}
+
+/// A set of grains.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrainSet {
+    /// Material of the grains.
+    pub material: String,
+    /// Where they are.
+    pub fill: FillSpec,
+}
+
+/// How a grain set is laid out.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum FillSpec {
+    /// Grains listed one by one.
+    List {
+        /// The grains.
+        grains: Vec<GrainEntry>,
+    },
+    /// `count` grains at random, non-overlapping, in a box.
+    Random {
+        /// Lower corner of the box (m).
+        min: Vector,
+        /// Upper corner of the box (m).
+        max: Vector,
+        /// Number of grains.
+        count: usize,
+        /// Radii are uniform in `[radius[0], radius[1]]` (m).
+        radius: [f64; 2],
+        /// Seed of this fill. Default: the scenario's seed.
+        #[serde(default)]
+        seed: Option<u64>,
+    },
+    /// Grains of one radius on a square (2D) or cubic (3D) lattice filling a box.
+    Lattice {
+        /// Lower corner of the box (m).
+        min: Vector,
+        /// Upper corner of the box (m).
+        max: Vector,
+        /// Radius (m).
+        radius: f64,
+        /// Distance between neighbouring centres (m).
+        spacing: f64,
+    },
+}
+
+/// One grain of a list.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrainEntry {
+    /// Centre (m).
+    pub position: Vector,
+    /// Radius (m).
+    pub radius: f64,
+    /// Initial velocity (m/s). Default 0.
+    #[serde(default)]
+    pub velocity: Vector,
+}
+
+/// Overlap with a wall tolerated at start, relative to the grain's radius.
+const START_OVERLAP_TOLERANCE: f64 = 1e-6;
+
+impl Scenario {
+    /// Reads and parses `file`.
+    pub fn load(file: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(file).map_err(|e| ScenarioError {
+            file: file.to_owned(),
+            key: "(file)".into(),
+            message: e.to_string(),
+        })?;
+        Scenario::parse(&text, file)
+    }
+
+    /// Parses the text of a scenario, `file` naming it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError {
+            file: file.to_owned(),
+            key: key_of_parse_error(text, &e),
+            message: e.message().to_owned(),
+        })?;
+        s.file = file.to_owned();
+        Ok(s)
+    }
+
+    fn error(&self, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            file: self.file.clone(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    fn positive(&self, key: &str, value: f64) -> Result<(), ScenarioError> {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("must be a positive number, not {value}")))
+        }
+    }
+
+    fn non_negative(&self, key: &str, value: f64) -> Result<(), ScenarioError> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("must be a non-negative number, not {value}")))
+        }
+    }
+
+    fn finite(&self, key: &str, v: Vector) -> Result<Vector, ScenarioError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.error(key, format!("must be finite, not {v}")))
+        }
+    }
+
+    fn material(&self, key: &str, table: &MaterialTable, name: &str) -> Result<MaterialId, ScenarioError> {
+        table.id(name).ok_or_else(|| {
+            self.error(
+                key,
+                format!("unknown material `{name}` (known: {})", table.names().join(", ")),
+            )
+        })
+    }
+
+    /// The simulation parameters.
+    pub fn params(&self) -> Result<Params, ScenarioError> {
+        if self.dim != DIM {
+            return Err(self.error(
+                "dim",
+                format!("this is the {DIM}D build; the scenario is {}D", self.dim),
+            ));
+        }
+        self.positive("dt", self.dt)?;
+        self.positive("duration", self.duration)?;
+        self.positive("output_interval", self.output_interval)?;
+        self.finite("gravity", self.gravity)?;
+        let s = &self.solver;
+        if !(0.5..=1.0).contains(&s.theta) {
+            return Err(self.error("solver.theta", format!("must be in [0.5, 1], not {}", s.theta)));
+        }
+        self.positive("solver.tol", s.tol)?;
+        self.non_negative("solver.alert_distance", s.alert_distance)?;
+        self.positive("solver.max_push_speed", s.max_push_speed)?;
+        if s.max_iter == 0 {
+            return Err(self.error("solver.max_iter", "must be at least 1"));
+        }
+        if self.mass_model == MassModel::Disc && DIM == 3 {
+            return Err(self.error("mass_model", "`disc` is a 2D mass model"));
+        }
+        Ok(Params {
+            gravity: self.gravity,
+            dt: self.dt,
+            solver: s.clone(),
+            mass_model: self.mass_model,
+            ..Params::default()
+        })
+    }
+
+    /// The material table.
+    pub fn materials(&self) -> Result<MaterialTable, ScenarioError> {
+        self.non_negative("default_friction", self.default_friction)?;
+        let mut table = MaterialTable::default();
+        for (k, m) in self.materials.iter().enumerate() {
+            if table.id(&m.name).is_some() {
+                return Err(self.error(format!("material[{k}].name"), format!("`{}` is defined twice", m.name)));
+            }
+            self.positive(&format!("material[{k}].density"), m.density)?;
+            table.add(&m.name, m.density, self.default_friction);
+        }
+        for (k, f) in self.friction.iter().enumerate() {
+            let key = format!("friction[{k}]");
+            let a = self.material(&format!("{key}.between"), &table, &f.between[0])?;
+            let b = self.material(&format!("{key}.between"), &table, &f.between[1])?;
+            self.non_negative(&format!("{key}.mu"), f.mu)?;
+            table.set_friction(a, b, f.mu);
+        }
+        Ok(table)
+    }
+
+    /// Builds the simulation: parameters, materials, walls and grains, every value checked.
+    pub fn build(&self) -> Result<App, ScenarioError> {
+        let mut app = App::new(self.params()?, self.materials()?);
+        for (k, wall) in self.walls.iter().enumerate() {
+            self.spawn_wall(&mut app, k, wall)?;
+        }
+        for (k, set) in self.grains.iter().enumerate() {
+            let key = format!("grains[{k}]");
+            let material = self.material(&format!("{key}.material"), &app.resources.materials, &set.material)?;
+            for (position, radius, velocity) in self.fill(&key, &set.fill)? {
+                self.check_walls(&app, &key, position, radius)?;
+                app.spawn_grain(GrainSpec {
+                    position,
+                    radius,
+                    material,
+                    velocity,
+                });
+            }
+        }
+        Ok(app)
+    }
+
+    fn spawn_wall(&self, app: &mut App, k: usize, wall: &WallSpec) -> Result<(), ScenarioError> {
+        use parry::shape::SharedShape;
+        let key = format!("wall[{k}].shape");
+        let (shape, position) = match &wall.shape {
+            ShapeSpec::Plane { point, normal } => {
+                let n = self.finite(&format!("{key}.normal"), *normal)?;
+                if n.length() == 0.0 {
+                    return Err(self.error(format!("{key}.normal"), "must not be zero"));
+                }
+                (SharedShape::halfspace(n.normalize()).into(), self.finite(&format!("{key}.point"), *point)?)
+            }
+            ShapeSpec::Segment { a, b } => {
+                let (a, b) = (self.finite(&format!("{key}.a"), *a)?, self.finite(&format!("{key}.b"), *b)?);
+                (SharedShape::segment(a, b).into(), Vector::ZERO)
+            }
+            ShapeSpec::Box { center, half_extents } => {
+                let h = *half_extents;
+                for d in 0..DIM {
+                    self.positive(&format!("{key}.half_extents"), h[d])?;
+                }
+                (cuboid(h), self.finite(&format!("{key}.center"), *center)?)
+            }
+            ShapeSpec::Cylinder { center, radius, height } => {
+                self.positive(&format!("{key}.radius"), *radius)?;
+                self.positive(&format!("{key}.height"), *height)?;
+                (
+                    WallShape::Enclosure { radius: *radius, half_height: 0.5 * height },
+                    self.finite(&format!("{key}.center"), *center)?,
+                )
+            }
+            ShapeSpec::Mesh { vertices, indices } => {
+                for (v, x) in vertices.iter().enumerate() {
+                    self.finite(&format!("{key}.vertices[{v}]"), *x)?;
+                }
+                (self.mesh(&key, vertices, indices)?, Vector::ZERO)
+            }
+        };
+        let material = self.material(&format!("wall[{k}].material"), &app.resources.materials, &wall.material)?;
+        let entity = app.spawn_wall(shape, material, position, IDENTITY);
+        if let Some(lift) = &wall.lift {
+            let velocity = self.finite(&format!("wall[{k}].lift.velocity"), lift.velocity)?;
+            self.non_negative(&format!("wall[{k}].lift.start"), lift.start)?;
+            app.world
+                .insert_one(entity, Lift { velocity, start: lift.start })
+                .expect("the wall was just spawned");
+        }
+        Ok(())
+    }
+
+    fn mesh(&self, key: &str, vertices: &[Vector], indices: &[Vec<u32>]) -> Result<WallShape, ScenarioError> {
+        let mut simplices = Vec::with_capacity(indices.len());
+        for (k, s) in indices.iter().enumerate() {
+            let simplex: [u32; DIM] = s.as_slice().try_into().map_err(|_| {
+                self.error(format!("{key}.indices[{k}]"), format!("needs {DIM} vertex indices, not {}", s.len()))
+            })?;
+            if let Some(&bad) = simplex.iter().find(|&&i| i as usize >= vertices.len()) {
+                return Err(self.error(format!("{key}.indices[{k}]"), format!("vertex {bad} does not exist")));
+            }
+            simplices.push(simplex);
+        }
+        mesh_shape(vertices.to_vec(), simplices).map_err(|m| self.error(key, m))
+    }
+
+    /// `(position, radius, velocity)` of each grain of a set.
+    fn fill(&self, key: &str, fill: &FillSpec) -> Result<Vec<(Vector, f64, Vector)>, ScenarioError> {
+        let key = format!("{key}.fill");
+        let region = |min: Vector, max: Vector| -> Result<Region, ScenarioError> {
+            let (min, max) = (self.finite(&format!("{key}.min"), min)?, self.finite(&format!("{key}.max"), max)?);
+            if (0..DIM).any(|d| max[d] <= min[d]) {
+                return Err(self.error(format!("{key}.max"), "must be above `min` along every axis"));
+            }
+            Ok(Region { min, max })
+        };
+        match fill {
+            FillSpec::List { grains } => grains
+                .iter()
+                .enumerate()
+                .map(|(k, g)| {
+                    let at = format!("{key}.grains[{k}]");
+                    self.positive(&format!("{at}.radius"), g.radius)?;
+                    let x = self.finite(&format!("{at}.position"), g.position)?;
+                    let v = self.finite(&format!("{at}.velocity"), g.velocity)?;
+                    Ok((x, g.radius, v))
+                })
+                .collect(),
+            FillSpec::Random { min, max, count, radius, seed } => {
+                let region = region(*min, *max)?;
+                self.positive(&format!("{key}.radius"), radius[0])?;
+                self.positive(&format!("{key}.radius"), radius[1])?;
+                if radius[1] < radius[0] {
+                    return Err(self.error(format!("{key}.radius"), "must be [smallest, largest]"));
+                }
+                let grains = random_fill(region, *count, radius[0], radius[1], seed.unwrap_or(self.seed))
+                    .map_err(|e| self.error(&key, e.to_string()))?;
+                Ok(grains.into_iter().map(|(x, r)| (x, r, Vector::ZERO)).collect())
+            }
+            FillSpec::Lattice { min, max, radius, spacing } => {
+                let region = region(*min, *max)?;
+                self.positive(&format!("{key}.radius"), *radius)?;
+                if !(spacing.is_finite() && *spacing >= 2.0 * radius) {
+                    return Err(self.error(format!("{key}.spacing"), "must be at least the diameter"));
+                }
+                let grains = lattice_fill(region, *radius, *spacing);
+                Ok(grains.into_iter().map(|(x, r)| (x, r, Vector::ZERO)).collect())
+            }
+        }
+    }
+
+    /// Refuses a grain that overlaps a wall at start.
+    fn check_walls(&self, app: &App, key: &str, x: Vector, r: f64) -> Result<(), ScenarioError> {
+        let mut walls = app.world.query::<(&crate::Wall, &crate::Position, &crate::Orientation)>();
+        for (wall, p, q) in walls.iter() {
+            if let Some(c) = wall.shape.contact(&pose(p.0, q.0), x, r)
+                && c.gap < -START_OVERLAP_TOLERANCE * r
+            {
+                return Err(self.error(
+                    key,
+                    format!("the grain at {x} (radius {r}) overlaps a wall by {:e} m", -c.gap),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl From<parry::shape::SharedShape> for WallShape {
+    fn from(shape: parry::shape::SharedShape) -> Self {
+        WallShape::Shape(shape)
+    }
+}
+
+#[cfg(feature = "dim2")]
+fn cuboid(h: Vector) -> WallShape {
+    parry::shape::SharedShape::cuboid(h.x, h.y).into()
+}
+#[cfg(feature = "dim3")]
+fn cuboid(h: Vector) -> WallShape {
+    parry::shape::SharedShape::cuboid(h.x, h.y, h.z).into()
+}
+
+#[cfg(feature = "dim2")]
+fn mesh_shape(vertices: Vec<Vector>, segments: Vec<[u32; 2]>) -> Result<WallShape, String> {
+    Ok(parry::shape::SharedShape::polyline(vertices, Some(segments)).into())
+}
+#[cfg(feature = "dim3")]
+fn mesh_shape(vertices: Vec<Vector>, triangles: Vec<[u32; 3]>) -> Result<WallShape, String> {
+    parry::shape::SharedShape::trimesh(vertices, triangles)
+        .map(WallShape::from)
+        .map_err(|e| format!("not a valid triangle mesh: {e:?}"))
+}
+
+/// The key a parse error points at, with its table and line: the span covers either the key
+/// itself (an unknown key) or its value (a wrong type).
+fn key_of_parse_error(text: &str, error: &toml::de::Error) -> String {
+    let Some(span) = error.span() else {
+        return "(document)".into();
+    };
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |k| k + 1);
+    let line = text[..start].matches('\n').count() + 1;
+    let before = text[line_start..start].trim_end();
+    let key = match before.strip_suffix('=') {
+        Some(lhs) => lhs.rsplit(['{', ',', ' ']).find(|w| !w.trim().is_empty()).unwrap_or(""),
+        None => text.get(span.clone()).unwrap_or(""),
+    };
+    let key = key.trim().trim_matches('"');
+    let table = text[..line_start]
+        .lines()
+        .rev()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(['[', ']']).to_owned());
+    let key = match table {
+        Some(t) if !key.is_empty() => format!("{t}.{key}"),
+        Some(t) => t,
+        None => key.to_owned(),
+    };
+    format!("{key} (line {line})")
+}

@@ -1,0 +1,98 @@
+//! Bad scenario files are refused with an error that names the file and the key.
+
+use std::path::Path;
+use talus2d::scenario::Scenario;
+
+const GOOD: &str = r#"
+dim = 2
+duration = 0.01
+dt = 1e-4
+output_interval = 0.005
+default_friction = 0.4
+
+[[material]]
+name = "sand"
+density = 2650.0
+
+[[wall]]
+material = "sand"
+shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }
+
+[[grains]]
+material = "sand"
+fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }] }
+"#;
+
+/// The error of building `text`, with `from` replaced by `to`.
+fn error_of(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "the test edits a line that exists: {from}");
+    let text = GOOD.replacen(from, to, 1);
+    let file = Path::new("bad.toml");
+    match Scenario::parse(&text, file).and_then(|s| s.build().map(|_| ())) {
+        Ok(()) => panic!("accepted a bad scenario: {to}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_names(error: &str, key: &str) {
+    assert!(error.starts_with("bad.toml: "), "no file in: {error}");
+    assert!(error.contains(key), "`{key}` not named in: {error}");
+}
+
+#[test]
+fn the_good_scenario_builds() {
+    let app = Scenario::parse(GOOD, Path::new("good.toml")).unwrap().build().unwrap();
+    assert_eq!(app.grain_count(), 1);
+}
+
+#[test]
+fn unknown_key_is_named() {
+    assert_names(&error_of("dt = 1e-4", "dtt = 1e-4"), "dtt");
+}
+
+#[test]
+fn missing_key_is_named() {
+    assert_names(&error_of("duration = 0.01\n", ""), "duration");
+}
+
+#[test]
+fn wrong_type_is_named() {
+    assert_names(&error_of("dt = 1e-4", "dt = \"fast\""), "dt");
+}
+
+#[test]
+fn zero_radius_is_refused() {
+    assert_names(&error_of("radius = 0.0003", "radius = 0.0"), "grains[0].fill.grains[0].radius");
+}
+
+#[test]
+fn non_positive_time_step_is_refused() {
+    assert_names(&error_of("dt = 1e-4", "dt = -1e-4"), "dt");
+    assert_names(&error_of("dt = 1e-4", "dt = 0.0"), "dt");
+}
+
+#[test]
+fn negative_friction_is_refused() {
+    assert_names(&error_of("default_friction = 0.4", "default_friction = -0.1"), "default_friction");
+}
+
+#[test]
+fn nan_is_refused() {
+    assert_names(&error_of("density = 2650.0", "density = nan"), "material[0].density");
+    assert_names(&error_of("position = [0.0, 0.001]", "position = [nan, 0.001]"), "position");
+}
+
+#[test]
+fn unknown_material_is_named() {
+    assert_names(&error_of("material = \"sand\"\nfill", "material = \"snad\"\nfill"), "grains[0].material");
+}
+
+#[test]
+fn grain_overlapping_a_wall_is_refused() {
+    assert_names(&error_of("position = [0.0, 0.001]", "position = [0.0, 0.0001]"), "grains[0]");
+}
+
+#[test]
+fn wrong_dimension_is_refused() {
+    assert_names(&error_of("dim = 2", "dim = 3"), "dim");
+}
