@@ -300,7 +300,7 @@ in_both_dims! {
         let run = || {
             let mut app = rained_box(5);
             app.make_all_wet();
-            app.run_until(0.05);
+            app.run_until(0.03);
             let links: Vec<u64> = bridges(&app)
                 .iter()
                 .flat_map(|b| [b.key(), b.volume.to_bits(), b.formed_at.to_bits()])

@@ -18,7 +18,7 @@ in_both_dims! {
             assert!(gap > -1e-12 * r, "overlap {gap}");
             if impact_speed.is_none() && gap < 1e-12 * r {
                 impact_speed = Some(-v_before.dot(UP));
-                assert_eq!(v.dot(UP).abs() < 1e-12, true, "after impact v_n = {}", v.dot(UP));
+                assert!(v.dot(UP).abs() < 1e-12, "after impact v_n = {}", v.dot(UP));
             }
             if impact_speed.is_some() {
                 assert!(v.length() < 1e-12, "rebound or drift: v = {v}");

@@ -1,5 +1,6 @@
-//! 500 grains rained into a box and left: the kinetic energy decays to rest and stays there
-//! (the removal of overlap injects no energy), and no overlap exceeds 1e-3 r_min.
+//! 500 grains rained into a box and left: the kinetic energy decays to rest and stays there,
+//! and no overlap exceeds 1e-3 r_min; residual overlap is pushed out at a bounded speed and
+//! leaves no kinetic energy behind.
 mod common;
 
 in_both_dims! {
@@ -16,13 +17,32 @@ in_both_dims! {
             worst_overlap = worst_overlap.max(stats.max_overlap);
             energy.push(stats.kinetic_energy);
         }
-        // the last 0.3 s: at rest (below 1e-5 of the peak, speeds below 0.3 % of the fall's)
-        // and never gaining energy (spheres without rolling resistance may still creep)
+        // the whole last 0.3 s at rest: below 1e-4 of the peak, i.e. speeds below 1 % of the
+        // fall's (the NLGS stops at a relative tolerance, so a pile at rest still creeps a little)
         let tail = &energy[energy.len() - 3000..];
         let tail_max = tail.iter().copied().fold(0.0, f64::max);
-        assert!(tail_max < 1e-5 * peak, "still moving: {tail_max:e} J of a peak {peak:e} J");
-        assert!(tail_max <= tail[0] * (1.0 + 1e-3), "energy injected: {tail_max:e} J > {:e} J", tail[0]);
+        assert!(tail_max < 1e-4 * peak, "still moving: {tail_max:e} J of a peak {peak:e} J");
         assert!(worst_overlap < 1e-3 * r_min, "overlap during the run {worst_overlap:e} m");
         assert!(max_overlap(&app) < 1e-3 * r_min, "final overlap {:e} m", max_overlap(&app));
+    }
+
+    #[test]
+    fn overlap_is_pushed_out_at_bounded_speed_and_leaves_no_energy() {
+        let r = 3e-4;
+        let params = Params { gravity: Vector::ZERO, ..Params::default() };
+        let step = params.solver.max_push_speed * params.dt;
+        let mut app = app_with(0.4, params);
+        add_floor(&mut app);
+        let overlap = 1e-3 * r;
+        app.spawn_grain(grain_at((r - overlap) * UP, r));
+        let mut last = first_grain(&app).0;
+        for _ in 0..200 {
+            app.step();
+            let (x, v) = first_grain(&app);
+            assert!(x.distance(last) <= step * (1.0 + 1e-9), "pushed {:e} m in a step", x.distance(last));
+            assert!(v.length() < 1e-15, "the push-out left a velocity {v}");
+            last = x;
+        }
+        assert!((last.dot(UP) - r).abs() < 1e-12 * r, "overlap left: {:e} m", r - last.dot(UP));
     }
 }

@@ -25,7 +25,10 @@ fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }] 
 
 /// The error of building `text`, with `from` replaced by `to`.
 fn error_of(from: &str, to: &str) -> String {
-    assert!(GOOD.contains(from), "the test edits a line that exists: {from}");
+    assert!(
+        GOOD.contains(from),
+        "the test edits a line that exists: {from}"
+    );
     let text = GOOD.replacen(from, to, 1);
     let file = Path::new("bad.toml");
     match Scenario::parse(&text, file).and_then(|s| s.build().map(|_| ())) {
@@ -41,7 +44,10 @@ fn assert_names(error: &str, key: &str) {
 
 #[test]
 fn the_good_scenario_builds() {
-    let app = Scenario::parse(GOOD, Path::new("good.toml")).unwrap().build().unwrap();
+    let app = Scenario::parse(GOOD, Path::new("good.toml"))
+        .unwrap()
+        .build()
+        .unwrap();
     assert_eq!(app.grain_count(), 1);
 }
 
@@ -62,7 +68,10 @@ fn wrong_type_is_named() {
 
 #[test]
 fn zero_radius_is_refused() {
-    assert_names(&error_of("radius = 0.0003", "radius = 0.0"), "grains[0].fill.grains[0].radius");
+    assert_names(
+        &error_of("radius = 0.0003", "radius = 0.0"),
+        "grains[0].fill.grains[0].radius",
+    );
 }
 
 #[test]
@@ -73,23 +82,38 @@ fn non_positive_time_step_is_refused() {
 
 #[test]
 fn negative_friction_is_refused() {
-    assert_names(&error_of("default_friction = 0.4", "default_friction = -0.1"), "default_friction");
+    assert_names(
+        &error_of("default_friction = 0.4", "default_friction = -0.1"),
+        "default_friction",
+    );
 }
 
 #[test]
 fn nan_is_refused() {
-    assert_names(&error_of("density = 2650.0", "density = nan"), "material[0].density");
-    assert_names(&error_of("position = [0.0, 0.001]", "position = [nan, 0.001]"), "position");
+    assert_names(
+        &error_of("density = 2650.0", "density = nan"),
+        "material[0].density",
+    );
+    assert_names(
+        &error_of("position = [0.0, 0.001]", "position = [nan, 0.001]"),
+        "position",
+    );
 }
 
 #[test]
 fn unknown_material_is_named() {
-    assert_names(&error_of("material = \"sand\"\nfill", "material = \"snad\"\nfill"), "grains[0].material");
+    assert_names(
+        &error_of("material = \"sand\"\nfill", "material = \"snad\"\nfill"),
+        "grains[0].material",
+    );
 }
 
 #[test]
 fn grain_overlapping_a_wall_is_refused() {
-    assert_names(&error_of("position = [0.0, 0.001]", "position = [0.0, 0.0001]"), "grains[0]");
+    assert_names(
+        &error_of("position = [0.0, 0.001]", "position = [0.0, 0.0001]"),
+        "grains[0]",
+    );
 }
 
 #[test]

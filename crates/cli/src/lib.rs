@@ -1,9 +1,27 @@
-//! The `talus` command line.
+//! The `talus` command line: runs scenarios and draws their frames, figures, plots and movie.
+//!
+//! `talus run` stores a snapshot of the state at every output interval and renders it as a
+//! frame; `talus render` draws the frames again from the stored snapshots, in another colour
+//! mode, size or view, without simulating again. Both end with the figures, the plots and the
+//! movie ([`run_scenario`], [`render_run`]).
+#![warn(missing_docs)]
+
+pub mod figures;
+pub mod frames;
+mod movie;
+pub mod store;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::{Path, PathBuf};
+use talus_render::{RenderError, Renderer};
+use talus_snapshot::Snapshot;
+
+use frames::{ColorMode, FrameStyle, Framing, View};
+use store::Stored;
 
 /// The scenario `talus` runs when given no command: the quick 2D dry pile.
 const DEFAULT_SCENARIO: (&str, &str) = (
@@ -23,7 +41,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario file: writes series.csv and summary.json into the run folder.
+    /// Run a scenario file: writes series.csv, summary.json, snapshots, frames, figures,
+    /// plots and (with ffmpeg) movie.mp4 into the run folder.
     Run {
         /// The scenario (TOML).
         scenario: PathBuf,
@@ -33,7 +52,111 @@ enum Command {
         /// Worker threads. Default: all cores. Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        #[command(flatten)]
+        render: RenderArgs,
     },
+    /// Draw a run folder's frames, figures, plots and movie again from its snapshots, without
+    /// simulating again.
+    Render {
+        /// The run folder (written by `talus run`).
+        rundir: PathBuf,
+        #[command(flatten)]
+        render: RenderArgs,
+    },
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// What the grains' colours show.
+    #[arg(long, value_enum, default_value_t)]
+    color: ColorMode,
+    /// Frame size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    size: (u32, u32),
+    /// The view of a 3D run (a 2D run is always seen face on).
+    #[arg(long, value_enum, default_value_t)]
+    view: View,
+    /// Times (s) of the evolution figure's panels, comma-separated: the nearest snapshots are
+    /// shown, and times past the run's end skipped.
+    #[arg(long, value_delimiter = ',', value_parser = parse_time,
+          default_values_t = figures::DEFAULT_TIMES)]
+    times: Vec<f64>,
+}
+
+impl RenderArgs {
+    fn options(self) -> Result<RenderOptions> {
+        if self.times.len() > 26 {
+            bail!(
+                "--times: at most 26 panels (a) to (z), not {}",
+                self.times.len()
+            );
+        }
+        Ok(RenderOptions {
+            style: FrameStyle {
+                color: self.color,
+                size: self.size,
+                view: self.view,
+            },
+            times: self.times,
+        })
+    }
+}
+
+/// `WIDTHxHEIGHT`, each from 16 to 8192 pixels.
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{text:?} is not WIDTHxHEIGHT in pixels, e.g. 1280x720");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+        return Err(format!("{w}x{h}: each side must be 16 to 8192 pixels"));
+    }
+    Ok((w, h))
+}
+
+/// A time in seconds, finite and not negative.
+fn parse_time(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
+        _ => Err(format!("{text:?} is not a time in seconds (0 or more)")),
+    }
+}
+
+/// How frames and figures are drawn.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Colour mode, size and view of the frames (and of the figures' panels).
+    pub style: FrameStyle,
+    /// Times (s) of the evolution figure's panels.
+    pub times: Vec<f64>,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            style: FrameStyle::default(),
+            times: figures::DEFAULT_TIMES.to_vec(),
+        }
+    }
+}
+
+/// What was drawn into a run folder.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Outputs {
+    /// Frames written (`frames/frame_NNNNN.png`).
+    pub frames: usize,
+    /// Mean wall-clock time to render and write one frame (s).
+    pub frame_s: f64,
+    /// Figures written.
+    pub figures: Vec<PathBuf>,
+    /// Panels of the evolution figure (0: none written).
+    pub panels: usize,
+    /// Plots written (`plots/*.png`).
+    pub plots: Vec<PathBuf>,
+    /// The movie, when ffmpeg made one.
+    pub movie: Option<PathBuf>,
 }
 
 /// Runs the command line with the process's arguments.
@@ -42,54 +165,101 @@ pub fn main() -> Result<()> {
     match cli.command {
         None => {
             let (path, text) = DEFAULT_SCENARIO;
-            run(Path::new(path), text, None, None)
+            let path = Path::new(path);
+            run(path, text, None, &RenderOptions::default())
         }
         Some(Command::Run {
             scenario,
             out,
             threads,
+            render,
         }) => {
+            if let Some(n) = threads {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build_global()
+                    .context("cannot set the thread count")?;
+            }
+            let options = render.options()?;
             let text = std::fs::read_to_string(&scenario)
                 .with_context(|| format!("cannot read {}", scenario.display()))?;
-            run(&scenario, &text, out, threads)
+            run(&scenario, &text, out, &options)
+        }
+        Some(Command::Render { rundir, render }) => {
+            let outputs = render_run(&rundir, &render.options()?)?;
+            report(&rundir, &outputs);
+            Ok(())
         }
     }
 }
 
-fn run(path: &Path, text: &str, out: Option<PathBuf>, threads: Option<usize>) -> Result<()> {
-    if let Some(n) = threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .context("cannot set the thread count")?;
-    }
+fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
     let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
     let out = out.unwrap_or_else(|| Path::new("renders").join(name));
-    let bar = ProgressBar::new(1000);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
-        )
-        .expect("a valid template"),
+    let outputs = run_scenario(path, text, &out, options)?;
+    report(&out, &outputs);
+    Ok(())
+}
+
+/// Runs the scenario `text` (read from `path`) into the run folder `out`: `series.csv`,
+/// `summary.json`, a snapshot and a frame per output interval, then the figures, the plots and
+/// the movie. Without a renderer it warns once and writes everything but the images.
+pub fn run_scenario(
+    path: &Path,
+    text: &str,
+    out: &Path,
+    options: &RenderOptions,
+) -> Result<Outputs> {
+    run_scenario_with(path, text, out, options, Renderer::new())
+}
+
+/// [`run_scenario`] with the given renderer, or the reason there is none.
+pub fn run_scenario_with(
+    path: &Path,
+    text: &str,
+    out: &Path,
+    options: &RenderOptions,
+    renderer: Result<Renderer, RenderError>,
+) -> Result<Outputs> {
+    // Parsed before anything is written, so that a bad file leaves the run folder alone.
+    let scenario = match dim_of(path, text)? {
+        2 => Scenario::Two(talus2d::scenario::Scenario::parse(text, path)?),
+        3 => Scenario::Three(talus3d::scenario::Scenario::parse(text, path)?),
+        d => bail!("{}: dim: must be 2 or 3, not {d}", path.display()),
+    };
+    let renderer = match renderer {
+        Ok(renderer) => Some(renderer),
+        Err(e) => {
+            eprintln!("warning: {e}\nwarning: going on without frames and figures");
+            None
+        }
+    };
+    store::clear_snapshots(out)?;
+    clear_images(out)?;
+    let mut recorder = Recorder::new(out, options.style, renderer)?;
+    let bar = progress_bar(
+        1000,
+        "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
     );
-    let started = std::time::Instant::now();
-    let progress = |s: RunStatus| {
+    let started = Instant::now();
+    let mut on_output = |s: RunStatus, snapshot: &Snapshot| {
         bar.set_position((1000.0 * s.time / s.duration) as u64);
         let rate = s.steps as f64 / started.elapsed().as_secs_f64();
-        bar.set_message(format!("t = {:.3} / {:.3} s, {rate:.0} steps/s", s.time, s.duration));
+        bar.set_message(format!(
+            "t = {:.3} / {:.3} s, {rate:.0} steps/s",
+            s.time, s.duration
+        ));
+        recorder.record(snapshot);
     };
-    let summary = match dim_of(path, text)? {
-        2 => {
-            let scenario = talus2d::scenario::Scenario::parse(text, path)?;
-            let s = talus2d::output::run(&scenario, &out, |s| progress(s.into()))?;
+    let summary = match scenario {
+        Scenario::Two(scenario) => {
+            let s = talus2d::output::run(&scenario, out, |s, x| on_output(s.into(), x))?;
             (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
         }
-        3 => {
-            let scenario = talus3d::scenario::Scenario::parse(text, path)?;
-            let s = talus3d::output::run(&scenario, &out, |s| progress(s.into()))?;
+        Scenario::Three(scenario) => {
+            let s = talus3d::output::run(&scenario, out, |s, x| on_output(s.into(), x))?;
             (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
         }
-        d => bail!("{}: dim: must be 2 or 3, not {d}", path.display()),
     };
     bar.finish_and_clear();
     let (grains, steps, wall, hash) = summary;
@@ -98,7 +268,179 @@ fn run(path: &Path, text: &str, out: Option<PathBuf>, threads: Option<usize>) ->
         path.display(),
         out.display()
     );
-    Ok(())
+    recorder.finish(&options.times)
+}
+
+/// Draws the frames of the run folder `rundir` again from its snapshots, then its figures,
+/// plots and movie. Fails when there is no renderer (the error names what to install).
+pub fn render_run(rundir: &Path, options: &RenderOptions) -> Result<Outputs> {
+    let snapshots = store::list(rundir)?;
+    let renderer = Renderer::new().context("cannot render")?;
+    clear_images(rundir)?;
+    let mut recorder = Recorder::new(rundir, options.style, Some(renderer))?;
+    let bar = progress_bar(
+        snapshots.len() as u64,
+        "{spinner} {wide_bar} {pos}/{len} frames",
+    );
+    for (index, path) in snapshots {
+        let snapshot = store::read(&path)?;
+        recorder.draw(index, path, &snapshot)?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    recorder.finish(&options.times)
+}
+
+/// Stores and draws a run's snapshots as they come, then makes its figures.
+struct Recorder {
+    rundir: PathBuf,
+    style: FrameStyle,
+    renderer: Option<Renderer>,
+    /// Fixed by the first snapshot.
+    framing: Option<Framing>,
+    stored: Vec<Stored>,
+    frames: usize,
+    drawing: Duration,
+    /// The first failure of [`Recorder::record`], which cannot stop the simulation.
+    error: Option<anyhow::Error>,
+}
+
+impl Recorder {
+    fn new(rundir: &Path, style: FrameStyle, renderer: Option<Renderer>) -> Result<Recorder> {
+        let mut dirs = vec![store::SNAPSHOTS];
+        if renderer.is_some() {
+            dirs.push(store::FRAMES);
+        }
+        for dir in dirs {
+            let dir = rundir.join(dir);
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+        Ok(Recorder {
+            rundir: rundir.to_owned(),
+            style,
+            renderer,
+            framing: None,
+            stored: Vec::new(),
+            frames: 0,
+            drawing: Duration::ZERO,
+            error: None,
+        })
+    }
+
+    /// Stores `snapshot` as the next one and draws it; a failure is kept for
+    /// [`Recorder::finish`] and ends the recording.
+    fn record(&mut self, snapshot: &Snapshot) {
+        if self.error.is_some() {
+            return;
+        }
+        let index = self.stored.len() as u32;
+        let result = store::write(&self.rundir, index, snapshot)
+            .and_then(|path| self.draw(index, path, snapshot));
+        if let Err(e) = result {
+            self.error = Some(e);
+        }
+    }
+
+    /// Draws snapshot `index` (stored at `path`) as its frame, when there is a renderer.
+    fn draw(&mut self, index: u32, path: PathBuf, snapshot: &Snapshot) -> Result<()> {
+        self.stored.push(Stored {
+            index,
+            path,
+            time: snapshot.time,
+        });
+        let Some(renderer) = &mut self.renderer else {
+            return Ok(());
+        };
+        let style = &self.style;
+        let framing = self
+            .framing
+            .get_or_insert_with(|| Framing::new(snapshot, style));
+        let started = Instant::now();
+        let image = renderer.render(&frames::frame(snapshot, framing, style))?;
+        let frame = store::frame_path(&self.rundir, index);
+        talus_render::save_png(&image, &frame)
+            .with_context(|| format!("cannot write {}", frame.display()))?;
+        self.drawing += started.elapsed();
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// The plots, and with a renderer the figures and the movie.
+    fn finish(mut self, times: &[f64]) -> Result<Outputs> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        let dir = &self.rundir;
+        let mut outputs = Outputs {
+            frames: self.frames,
+            frame_s: self.drawing.as_secs_f64() / self.frames.max(1) as f64,
+            ..Outputs::default()
+        };
+        let series = dir.join("series.csv");
+        if series.is_file() {
+            outputs.plots = figures::plots(&series, &dir.join("plots"))?;
+        }
+        let (Some(renderer), Some(framing), Some(last)) =
+            (&mut self.renderer, &self.framing, self.stored.last())
+        else {
+            return Ok(outputs);
+        };
+        let style = &self.style;
+        let evolution = dir.join(figures::EVOLUTION);
+        outputs.panels =
+            figures::evolution(renderer, framing, style, &self.stored, times, &evolution)?;
+        if outputs.panels > 0 {
+            outputs.figures.push(evolution);
+        } else {
+            eprintln!("no evolution figure: every time of --times is past the run's end");
+        }
+        let last = store::read(&last.path)?;
+        let final_pile = dir.join(figures::FINAL);
+        figures::final_pile(renderer, framing, style, &last, &final_pile)?;
+        outputs.figures.push(final_pile);
+        outputs.movie = movie::encode(dir);
+        Ok(outputs)
+    }
+}
+
+/// Removes the images of an earlier drawing of `rundir`, so that none outlives its data.
+fn clear_images(rundir: &Path) -> Result<()> {
+    store::clear_images(rundir, &[figures::EVOLUTION, figures::FINAL, movie::FILE])
+}
+
+/// Prints where the images went.
+fn report(dir: &Path, outputs: &Outputs) {
+    if outputs.frames > 0 {
+        println!(
+            "{} frames in {} ({:.0} ms each)",
+            outputs.frames,
+            dir.join(store::FRAMES).display(),
+            1e3 * outputs.frame_s
+        );
+    }
+    for path in outputs.figures.iter().chain(&outputs.movie) {
+        println!("{}", path.display());
+    }
+    if !outputs.plots.is_empty() {
+        println!(
+            "{} plots in {}",
+            outputs.plots.len(),
+            dir.join("plots").display()
+        );
+    }
+}
+
+fn progress_bar(length: u64, template: &str) -> ProgressBar {
+    let bar = ProgressBar::new(length);
+    bar.set_style(ProgressStyle::with_template(template).expect("a valid template"));
+    bar
+}
+
+/// A scenario of either dimension.
+enum Scenario {
+    Two(talus2d::scenario::Scenario),
+    Three(talus3d::scenario::Scenario),
 }
 
 /// The progress of a run, whichever the dimension.
@@ -110,13 +452,21 @@ struct RunStatus {
 
 impl From<talus2d::output::RunStatus> for RunStatus {
     fn from(s: talus2d::output::RunStatus) -> Self {
-        RunStatus { time: s.time, duration: s.duration, steps: s.steps }
+        RunStatus {
+            time: s.time,
+            duration: s.duration,
+            steps: s.steps,
+        }
     }
 }
 
 impl From<talus3d::output::RunStatus> for RunStatus {
     fn from(s: talus3d::output::RunStatus) -> Self {
-        RunStatus { time: s.time, duration: s.duration, steps: s.steps }
+        RunStatus {
+            time: s.time,
+            duration: s.duration,
+            steps: s.steps,
+        }
     }
 }
 
@@ -129,5 +479,61 @@ fn dim_of(path: &Path, text: &str) -> Result<i64> {
         Some(toml::Value::Integer(d)) => Ok(*d),
         Some(other) => bail!("{}: dim: must be 2 or 3, not {other}", path.display()),
         None => bail!("{}: dim: missing key (2 or 3)", path.display()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_are_width_by_height_within_bounds() {
+        assert_eq!(parse_size("1280x720"), Ok((1280, 720)));
+        assert_eq!(parse_size("64X48"), Ok((64, 48)));
+        for bad in ["1280", "x720", "12.5x10", "-3x4", "8x8", "9000x100", ""] {
+            assert!(parse_size(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+
+    #[test]
+    fn render_options_are_parsed_and_bad_ones_refused() {
+        let cli = Cli::try_parse_from([
+            "talus", "render", "runs/a", "--color", "force", "--view", "cut", "--size", "640x360",
+            "--times", "0,1.5",
+        ])
+        .expect("good options");
+        let Some(Command::Render { rundir, render }) = cli.command else {
+            panic!("not the render command");
+        };
+        assert_eq!(rundir, Path::new("runs/a"));
+        let options = render.options().unwrap();
+        assert_eq!(
+            options.style,
+            FrameStyle {
+                color: ColorMode::Force,
+                size: (640, 360),
+                view: View::Cut
+            }
+        );
+        assert_eq!(options.times, [0.0, 1.5]);
+        for bad in [
+            ["--color", "pink"],
+            ["--view", "top"],
+            ["--size", "big"],
+            ["--times", "-1"],
+        ] {
+            let args = ["talus", "render", "runs/a"].into_iter().chain(bad);
+            let error = Cli::try_parse_from(args).err().expect("refused");
+            assert!(error.to_string().contains(bad[1]), "{error}");
+        }
+    }
+
+    #[test]
+    fn the_defaults_are_the_papers_times_and_a_720p_frame() {
+        let cli = Cli::try_parse_from(["talus", "run", "a.toml"]).unwrap();
+        let Some(Command::Run { render, .. }) = cli.command else {
+            panic!("not the run command");
+        };
+        assert_eq!(render.options().unwrap(), RenderOptions::default());
     }
 }

@@ -71,6 +71,7 @@ fn draw(
     };
     let x_range = padded(finite().map(|p| p.0));
     let y_range = padded(finite().map(|p| p.1));
+    let (x_scientific, y_scientific) = (needs_scientific(&x_range), needs_scientific(&y_range));
     let font_px = (f64::from(size.1) / 30.0).clamp(12.0, 32.0);
 
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
@@ -81,13 +82,20 @@ fn draw(
         .x_label_area_size(3.0 * font_px)
         .y_label_area_size(4.5 * font_px)
         .build_cartesian_2d(x_range, y_range)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
+    let scientific = |v: &f64| format!("{v:.1e}");
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_label)
         .y_desc(y_label)
         .label_style((FAMILY, font_px))
-        .axis_desc_style((FAMILY, font_px))
-        .draw()?;
+        .axis_desc_style((FAMILY, font_px));
+    // plotters' own tick text rounds tiny or huge values (a kinetic energy of 1e-5 J) to "0.0".
+    if x_scientific {
+        mesh.x_label_formatter(&scientific);
+    }
+    if y_scientific {
+        mesh.y_label_formatter(&scientific);
+    }
+    mesh.draw()?;
     for (i, (name, points)) in series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
         chart
@@ -109,6 +117,13 @@ fn draw(
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+/// Whether ticks over `range` need scientific notation: spans below 0.01 or values of 1e5 or
+/// more.
+fn needs_scientific(range: &std::ops::Range<f64>) -> bool {
+    let largest = range.start.abs().max(range.end.abs());
+    range.end - range.start < 1e-2 || largest >= 1e5
 }
 
 /// The span of `values` with 5 % margins; `0..1` when empty, widened when flat.

@@ -1,7 +1,8 @@
 //! The application: a hecs world, the resources, and a schedule of named systems.
 
 use crate::components::{
-    AngularVelocity, BodyId, Grain, Orientation, Origin, Position, RotationLocked, Velocity, Wall, Wet,
+    AngularVelocity, BodyId, Grain, Orientation, Origin, Position, RotationLocked, Velocity, Wall,
+    Wet,
 };
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;

@@ -27,7 +27,9 @@ pub enum BridgeVolume {
     /// `V = w M / (rho_water N_b)`, with `M` the mass of the wet grains and `N_b` the number
     /// of bridges that exist once the step's ruptures and formations are applied (it counts
     /// the new bridges). The volume is fixed when the bridge forms; the water of a broken
-    /// bridge is not handed to the others.
+    /// bridge is not handed to the others. Wetting a formed packing (Richefeu's procedure)
+    /// gives all its contacts the same share in the first step; grains wet while they settle
+    /// give the first bridges a larger share.
     WaterContent(f64),
 }
 

@@ -154,7 +154,6 @@ pub fn grain_measure(r: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * r * r * r
 }
 
-
 /// Unit horizontal directions around the vertical axis: the two sides (-x, +x) in 2D, 24
 /// azimuths in 3D. A horizontal circle of radius `r` is `r` times these.
 #[cfg(feature = "dim2")]

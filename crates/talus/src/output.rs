@@ -4,6 +4,7 @@
 use crate::app::App;
 use crate::components::{Grain, Position};
 use crate::scenario::{Scenario, ScenarioError};
+use crate::snapshot::{self, Snapshot};
 use serde::Serialize;
 use std::hash::Hasher;
 use std::io::Write;
@@ -86,8 +87,13 @@ pub struct Summary {
 const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,iterations,residual,converged,max_overlap_m,unconverged_steps";
 
 /// Runs `scenario` to its end, writing `series.csv` and `summary.json` into `out`, and
-/// reporting each output row to `progress`.
-pub fn run(scenario: &Scenario, out: &Path, mut progress: impl FnMut(RunStatus)) -> Result<Summary, RunError> {
+/// handing `on_output` the status and a snapshot at the start and at every output interval
+/// (to draw a frame, store the state or show progress).
+pub fn run(
+    scenario: &Scenario,
+    out: &Path,
+    mut on_output: impl FnMut(RunStatus, &Snapshot),
+) -> Result<Summary, RunError> {
     let mut app = scenario.build()?;
     let io = |path: &Path| {
         let path = path.to_owned();
@@ -95,7 +101,8 @@ pub fn run(scenario: &Scenario, out: &Path, mut progress: impl FnMut(RunStatus))
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     let series_path = out.join("series.csv");
-    let mut series = std::io::BufWriter::new(std::fs::File::create(&series_path).map_err(io(&series_path))?);
+    let mut series =
+        std::io::BufWriter::new(std::fs::File::create(&series_path).map_err(io(&series_path))?);
     writeln!(series, "{SERIES_HEADER}").map_err(io(&series_path))?;
 
     let grains = app.grain_count();
@@ -105,6 +112,12 @@ pub fn run(scenario: &Scenario, out: &Path, mut progress: impl FnMut(RunStatus))
     let dt = app.resources.params.dt;
     let steps_per_row = (scenario.output_interval / dt).round().max(1.0) as u64;
     let total_steps = (scenario.duration / dt).round() as u64;
+    let status = |app: &App| RunStatus {
+        time: app.resources.clock.time,
+        duration: scenario.duration,
+        steps: app.resources.clock.step,
+    };
+    on_output(status(&app), &snapshot::capture(&app));
     while app.resources.clock.step < total_steps {
         app.step();
         let stats = app.resources.stats;
@@ -130,11 +143,7 @@ pub fn run(scenario: &Scenario, out: &Path, mut progress: impl FnMut(RunStatus))
             series.flush().map_err(io(&series_path))?;
             worst_overlap = worst_overlap.max(interval_overlap);
             interval_overlap = 0.0;
-            progress(RunStatus {
-                time: clock.time,
-                duration: scenario.duration,
-                steps: clock.step,
-            });
+            on_output(status(&app), &snapshot::capture(&app));
         }
     }
     series.flush().map_err(io(&series_path))?;

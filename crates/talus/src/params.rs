@@ -50,7 +50,7 @@ pub struct SolverParams {
     pub alert_distance: f64,
     /// Largest speed (m/s) at which a residual overlap is pushed out: overlap left by
     /// round-off is removed at a bounded rate so that no kinetic energy is injected into a
-    /// pile at rest. Default 1e-3 m/s.
+    /// pile at rest. Default 1e-4 m/s.
     pub max_push_speed: f64,
 }
 
@@ -61,7 +61,7 @@ impl Default for SolverParams {
             tol: 1e-4,
             max_iter: 2000,
             alert_distance: 1e-5,
-            max_push_speed: 1e-3,
+            max_push_speed: 1e-4,
         }
     }
 }

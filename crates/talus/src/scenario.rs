@@ -282,11 +282,19 @@ impl Scenario {
         }
     }
 
-    fn material(&self, key: &str, table: &MaterialTable, name: &str) -> Result<MaterialId, ScenarioError> {
+    fn material(
+        &self,
+        key: &str,
+        table: &MaterialTable,
+        name: &str,
+    ) -> Result<MaterialId, ScenarioError> {
         table.id(name).ok_or_else(|| {
             self.error(
                 key,
-                format!("unknown material `{name}` (known: {})", table.names().join(", ")),
+                format!(
+                    "unknown material `{name}` (known: {})",
+                    table.names().join(", ")
+                ),
             )
         })
     }
@@ -305,7 +313,10 @@ impl Scenario {
         self.finite("gravity", self.gravity)?;
         let s = &self.solver;
         if !(0.5..=1.0).contains(&s.theta) {
-            return Err(self.error("solver.theta", format!("must be in [0.5, 1], not {}", s.theta)));
+            return Err(self.error(
+                "solver.theta",
+                format!("must be in [0.5, 1], not {}", s.theta),
+            ));
         }
         self.positive("solver.tol", s.tol)?;
         self.non_negative("solver.alert_distance", s.alert_distance)?;
@@ -331,7 +342,10 @@ impl Scenario {
         let mut table = MaterialTable::default();
         for (k, m) in self.materials.iter().enumerate() {
             if table.id(&m.name).is_some() {
-                return Err(self.error(format!("material[{k}].name"), format!("`{}` is defined twice", m.name)));
+                return Err(self.error(
+                    format!("material[{k}].name"),
+                    format!("`{}` is defined twice", m.name),
+                ));
             }
             self.positive(&format!("material[{k}].density"), m.density)?;
             table.add(&m.name, m.density, self.default_friction);
@@ -354,7 +368,11 @@ impl Scenario {
         }
         for (k, set) in self.grains.iter().enumerate() {
             let key = format!("grains[{k}]");
-            let material = self.material(&format!("{key}.material"), &app.resources.materials, &set.material)?;
+            let material = self.material(
+                &format!("{key}.material"),
+                &app.resources.materials,
+                &set.material,
+            )?;
             for (position, radius, velocity) in self.fill(&key, &set.fill)? {
                 self.check_walls(&app, &key, position, radius)?;
                 app.spawn_grain(GrainSpec {
@@ -377,24 +395,40 @@ impl Scenario {
                 if n.length() == 0.0 {
                     return Err(self.error(format!("{key}.normal"), "must not be zero"));
                 }
-                (SharedShape::halfspace(n.normalize()).into(), self.finite(&format!("{key}.point"), *point)?)
+                (
+                    SharedShape::halfspace(n.normalize()).into(),
+                    self.finite(&format!("{key}.point"), *point)?,
+                )
             }
             ShapeSpec::Segment { a, b } => {
-                let (a, b) = (self.finite(&format!("{key}.a"), *a)?, self.finite(&format!("{key}.b"), *b)?);
+                let (a, b) = (
+                    self.finite(&format!("{key}.a"), *a)?,
+                    self.finite(&format!("{key}.b"), *b)?,
+                );
                 (SharedShape::segment(a, b).into(), Vector::ZERO)
             }
-            ShapeSpec::Box { center, half_extents } => {
+            ShapeSpec::Box {
+                center,
+                half_extents,
+            } => {
                 let h = *half_extents;
                 for d in 0..DIM {
                     self.positive(&format!("{key}.half_extents"), h[d])?;
                 }
                 (cuboid(h), self.finite(&format!("{key}.center"), *center)?)
             }
-            ShapeSpec::Cylinder { center, radius, height } => {
+            ShapeSpec::Cylinder {
+                center,
+                radius,
+                height,
+            } => {
                 self.positive(&format!("{key}.radius"), *radius)?;
                 self.positive(&format!("{key}.height"), *height)?;
                 (
-                    WallShape::Enclosure { radius: *radius, half_height: 0.5 * height },
+                    WallShape::Enclosure {
+                        radius: *radius,
+                        half_height: 0.5 * height,
+                    },
                     self.finite(&format!("{key}.center"), *center)?,
                 )
             }
@@ -405,26 +439,47 @@ impl Scenario {
                 (self.mesh(&key, vertices, indices)?, Vector::ZERO)
             }
         };
-        let material = self.material(&format!("wall[{k}].material"), &app.resources.materials, &wall.material)?;
+        let material = self.material(
+            &format!("wall[{k}].material"),
+            &app.resources.materials,
+            &wall.material,
+        )?;
         let entity = app.spawn_wall(shape, material, position, IDENTITY);
         if let Some(lift) = &wall.lift {
             let velocity = self.finite(&format!("wall[{k}].lift.velocity"), lift.velocity)?;
             self.non_negative(&format!("wall[{k}].lift.start"), lift.start)?;
             app.world
-                .insert_one(entity, Lift { velocity, start: lift.start })
+                .insert_one(
+                    entity,
+                    Lift {
+                        velocity,
+                        start: lift.start,
+                    },
+                )
                 .expect("the wall was just spawned");
         }
         Ok(())
     }
 
-    fn mesh(&self, key: &str, vertices: &[Vector], indices: &[Vec<u32>]) -> Result<WallShape, ScenarioError> {
+    fn mesh(
+        &self,
+        key: &str,
+        vertices: &[Vector],
+        indices: &[Vec<u32>],
+    ) -> Result<WallShape, ScenarioError> {
         let mut simplices = Vec::with_capacity(indices.len());
         for (k, s) in indices.iter().enumerate() {
             let simplex: [u32; DIM] = s.as_slice().try_into().map_err(|_| {
-                self.error(format!("{key}.indices[{k}]"), format!("needs {DIM} vertex indices, not {}", s.len()))
+                self.error(
+                    format!("{key}.indices[{k}]"),
+                    format!("needs {DIM} vertex indices, not {}", s.len()),
+                )
             })?;
             if let Some(&bad) = simplex.iter().find(|&&i| i as usize >= vertices.len()) {
-                return Err(self.error(format!("{key}.indices[{k}]"), format!("vertex {bad} does not exist")));
+                return Err(self.error(
+                    format!("{key}.indices[{k}]"),
+                    format!("vertex {bad} does not exist"),
+                ));
             }
             simplices.push(simplex);
         }
@@ -432,12 +487,21 @@ impl Scenario {
     }
 
     /// `(position, radius, velocity)` of each grain of a set.
-    fn fill(&self, key: &str, fill: &FillSpec) -> Result<Vec<(Vector, f64, Vector)>, ScenarioError> {
+    fn fill(
+        &self,
+        key: &str,
+        fill: &FillSpec,
+    ) -> Result<Vec<(Vector, f64, Vector)>, ScenarioError> {
         let key = format!("{key}.fill");
         let region = |min: Vector, max: Vector| -> Result<Region, ScenarioError> {
-            let (min, max) = (self.finite(&format!("{key}.min"), min)?, self.finite(&format!("{key}.max"), max)?);
+            let (min, max) = (
+                self.finite(&format!("{key}.min"), min)?,
+                self.finite(&format!("{key}.max"), max)?,
+            );
             if (0..DIM).any(|d| max[d] <= min[d]) {
-                return Err(self.error(format!("{key}.max"), "must be above `min` along every axis"));
+                return Err(
+                    self.error(format!("{key}.max"), "must be above `min` along every axis")
+                );
             }
             Ok(Region { min, max })
         };
@@ -453,39 +517,69 @@ impl Scenario {
                     Ok((x, g.radius, v))
                 })
                 .collect(),
-            FillSpec::Random { min, max, count, radius, seed } => {
+            FillSpec::Random {
+                min,
+                max,
+                count,
+                radius,
+                seed,
+            } => {
                 let region = region(*min, *max)?;
                 self.positive(&format!("{key}.radius"), radius[0])?;
                 self.positive(&format!("{key}.radius"), radius[1])?;
                 if radius[1] < radius[0] {
                     return Err(self.error(format!("{key}.radius"), "must be [smallest, largest]"));
                 }
-                let grains = random_fill(region, *count, radius[0], radius[1], seed.unwrap_or(self.seed))
-                    .map_err(|e| self.error(&key, e.to_string()))?;
-                Ok(grains.into_iter().map(|(x, r)| (x, r, Vector::ZERO)).collect())
+                let grains = random_fill(
+                    region,
+                    *count,
+                    radius[0],
+                    radius[1],
+                    seed.unwrap_or(self.seed),
+                )
+                .map_err(|e| self.error(&key, e.to_string()))?;
+                Ok(grains
+                    .into_iter()
+                    .map(|(x, r)| (x, r, Vector::ZERO))
+                    .collect())
             }
-            FillSpec::Lattice { min, max, radius, spacing } => {
+            FillSpec::Lattice {
+                min,
+                max,
+                radius,
+                spacing,
+            } => {
                 let region = region(*min, *max)?;
                 self.positive(&format!("{key}.radius"), *radius)?;
                 if !(spacing.is_finite() && *spacing >= 2.0 * radius) {
-                    return Err(self.error(format!("{key}.spacing"), "must be at least the diameter"));
+                    return Err(
+                        self.error(format!("{key}.spacing"), "must be at least the diameter")
+                    );
                 }
                 let grains = lattice_fill(region, *radius, *spacing);
-                Ok(grains.into_iter().map(|(x, r)| (x, r, Vector::ZERO)).collect())
+                Ok(grains
+                    .into_iter()
+                    .map(|(x, r)| (x, r, Vector::ZERO))
+                    .collect())
             }
         }
     }
 
     /// Refuses a grain that overlaps a wall at start.
     fn check_walls(&self, app: &App, key: &str, x: Vector, r: f64) -> Result<(), ScenarioError> {
-        let mut walls = app.world.query::<(&crate::Wall, &crate::Position, &crate::Orientation)>();
+        let mut walls = app
+            .world
+            .query::<(&crate::Wall, &crate::Position, &crate::Orientation)>();
         for (wall, p, q) in walls.iter() {
             if let Some(c) = wall.shape.contact(&pose(p.0, q.0), x, r)
                 && c.gap < -START_OVERLAP_TOLERANCE * r
             {
                 return Err(self.error(
                     key,
-                    format!("the grain at {x} (radius {r}) overlaps a wall by {:e} m", -c.gap),
+                    format!(
+                        "the grain at {x} (radius {r}) overlaps a wall by {:e} m",
+                        -c.gap
+                    ),
                 ));
             }
         }
@@ -530,7 +624,10 @@ fn key_of_parse_error(text: &str, error: &toml::de::Error) -> String {
     let line = text[..start].matches('\n').count() + 1;
     let before = text[line_start..start].trim_end();
     let key = match before.strip_suffix('=') {
-        Some(lhs) => lhs.rsplit(['{', ',', ' ']).find(|w| !w.trim().is_empty()).unwrap_or(""),
+        Some(lhs) => lhs
+            .rsplit(['{', ',', ' '])
+            .find(|w| !w.trim().is_empty())
+            .unwrap_or(""),
         None => text.get(span.clone()).unwrap_or(""),
     };
     let key = key.trim().trim_matches('"');

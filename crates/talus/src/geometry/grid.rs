@@ -49,9 +49,9 @@ impl CellGrid {
             let cell = cell_of(positions[home[0].1 as usize], self.cell_size);
             for offset in HALF_SHELL {
                 let neighbour = key(add(cell, offset));
-                let Ok(n) = runs[r + 1..].binary_search_by_key(&neighbour, |&(s, _)| {
-                    self.entries[s].0
-                }) else {
+                let Ok(n) =
+                    runs[r + 1..].binary_search_by_key(&neighbour, |&(s, _)| self.entries[s].0)
+                else {
                     continue;
                 };
                 let (ns, ne) = runs[r + 1 + n];
@@ -134,7 +134,9 @@ mod tests {
     fn grid_pairs_match_brute_force() {
         let mut seed = 12345u64;
         let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let positions: Vec<Vector> = (0..400)

@@ -28,7 +28,10 @@ impl std::fmt::Debug for WallShape {
             WallShape::Enclosure {
                 radius,
                 half_height,
-            } => write!(f, "Enclosure {{ radius: {radius}, half_height: {half_height} }}"),
+            } => write!(
+                f,
+                "Enclosure {{ radius: {radius}, half_height: {half_height} }}"
+            ),
         }
     }
 }
@@ -130,13 +133,20 @@ impl WallShape {
                         .collect();
                 }
                 if let Some(segment) = shape.as_segment() {
-                    return vec![[pose.transform_point(segment.a), pose.transform_point(segment.b)]];
+                    return vec![[
+                        pose.transform_point(segment.a),
+                        pose.transform_point(segment.b),
+                    ]];
                 }
                 // anything else: the edges of its bounding box
                 let aabb = shape.compute_aabb(pose);
                 let corner = |bits: usize| {
                     Vector::from_array(std::array::from_fn(|d| {
-                        if bits >> d & 1 == 1 { aabb.maxs[d] } else { aabb.mins[d] }
+                        if bits >> d & 1 == 1 {
+                            aabb.maxs[d]
+                        } else {
+                            aabb.mins[d]
+                        }
                     }))
                 };
                 (0..1usize << DIM)

@@ -17,6 +17,7 @@ mod dim;
 mod dim;
 mod fabric;
 mod network;
+mod observables;
 mod packing;
 mod pile;
 #[cfg(test)]
@@ -25,6 +26,7 @@ mod testkit;
 pub use dim::Matrix;
 pub use fabric::{Fabric, Fabrics, fabric, fabrics};
 pub use network::{Coordination, ForceStats, coordination, force_stats};
+pub use observables::{MeasureParams, Observables, observe};
 pub use packing::{bulk_packing_fraction, probe_packing_fraction};
 pub use pile::{
     Angles, DEFAULT_SECTORS, PileGeometry, SectorAngle, Spread, pile_geometry, pile_grains,

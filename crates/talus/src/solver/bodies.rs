@@ -78,7 +78,10 @@ impl SolverBodies {
 
     /// The largest grain radius (m), or zero without grains.
     pub fn max_radius(&self) -> f64 {
-        self.radius[..self.grains].iter().copied().fold(0.0, f64::max)
+        self.radius[..self.grains]
+            .iter()
+            .copied()
+            .fold(0.0, f64::max)
     }
 
     /// The largest speed of any body, walls included (m/s).

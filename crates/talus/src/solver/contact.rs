@@ -38,8 +38,8 @@ pub struct Contact {
     pub a_j: Vector,
     /// Gap at the predicted configuration (m, negative = overlap).
     pub gap: f64,
-    /// `g / dt` (m/s), with the gap bounded below so that overlap is pushed out no faster
-    /// than the solver's `max_push_speed`: Signorini reads `u_n^+ + bias >= 0`.
+    /// The velocity bias of Signorini, `u_n^+ + bias >= 0` (m/s): `max(g, 0) / dt` in the
+    /// velocity problem, the bounded overlap over `dt` in the push-out.
     pub bias: f64,
     /// `1 / W_nn`: the normal impulse that changes the normal relative velocity by 1 m/s.
     pub inv_w_nn: f64,

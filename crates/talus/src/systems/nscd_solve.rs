@@ -4,7 +4,11 @@
 //! `q_m = q^n + (1 - theta) dt v^n` and Signorini is imposed on `g_m + dt u_n^{n+1} >= 0`, so
 //! that the end-of-step gap `g_m + theta dt u_n^{n+1}` stays non-negative (the scheme of
 //! LMGC90; with `theta = 1` it is the plain `g^n + dt u_n^{n+1} >= 0`). Then
-//! `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1})`.
+//! `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1} + w)`, where `w` is the split-impulse
+//! pseudo-velocity that removes residual overlap at most `max_push_speed`: the overlap a
+//! contact starts the step with is left out of the velocity problem (`g_m - min(g^n, 0)` in
+//! place of `g_m`) and pushed out by a position correction, so that the push-out leaves no
+//! kinetic energy behind.
 
 use crate::components::{AngularVelocity, Orientation, Position, Velocity};
 use crate::materials::MaterialTable;
@@ -44,9 +48,10 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     }
     contacts.clear();
     contacts.extend(prepare(
-        bodies, &x_mid, candidates, params, materials, warm_start, cohesion,
+        bodies, &start, &x_mid, candidates, params, materials, warm_start, cohesion,
     ));
     let report = solve(bodies, contacts, params.solver.tol, params.solver.max_iter);
+    let push = push_out(bodies, contacts, params);
 
     warm_start.clear();
     let mut max_overlap = 0.0f64;
@@ -56,8 +61,10 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
             warm_start.insert(c.key, c.impulse);
         }
         active += usize::from(c.impulse.r_n > 0.0);
-        let end_gap = c.gap + theta * dt * c.relative_velocity(&bodies.vel).dot(c.n);
-        max_overlap = max_overlap.max(-end_gap);
+        let pushed = push
+            .as_deref()
+            .map_or(0.0, |w| c.relative_velocity(w).dot(c.n));
+        max_overlap = max_overlap.max(-(end_gap(c, &bodies.vel, theta, dt) + dt * pushed));
     }
     *unconverged_steps += u64::from(!report.converged);
     *stats = StepStats {
@@ -69,13 +76,58 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         max_overlap,
         ..*stats
     };
-    integrate(world, bodies, &start, dt, theta);
+    integrate(world, bodies, &start, push.as_deref(), dt, theta);
+}
+
+/// The gap at the end of the step, linearised: `g_m + theta dt u_n^{n+1}` (m).
+fn end_gap(c: &Contact, vel: &[BodyVelocity], theta: f64, dt: f64) -> f64 {
+    c.gap + theta * dt * c.relative_velocity(vel).dot(c.n)
+}
+
+/// The split-impulse pseudo-velocities that remove the overlap left at the end of the step,
+/// at most `max_push_speed`: a frictionless NLGS on the overlapping contacts with
+/// `g_end + dt w_n >= 0`, solved on velocities that enter the positions only. `None` when
+/// nothing overlaps.
+fn push_out(
+    bodies: &mut SolverBodies,
+    contacts: &[Contact],
+    params: &Params,
+) -> Option<Vec<BodyVelocity>> {
+    let (dt, theta) = (params.dt, params.solver.theta);
+    let limit = params.solver.max_push_speed * dt;
+    let mut overlapping: Vec<Contact> = contacts
+        .iter()
+        .filter_map(|c| {
+            let gap = end_gap(c, &bodies.vel, theta, dt);
+            (gap < 0.0).then(|| Contact {
+                bias: gap.max(-limit) / dt,
+                mu: 0.0,
+                r_c: 0.0,
+                impulse: Impulse::default(),
+                ..*c
+            })
+        })
+        .collect();
+    if overlapping.is_empty() {
+        return None;
+    }
+    let resting = vec![BodyVelocity::default(); bodies.len()];
+    let velocities = std::mem::replace(&mut bodies.vel, resting);
+    solve(
+        bodies,
+        &mut overlapping,
+        params.solver.tol,
+        params.solver.max_iter,
+    );
+    Some(std::mem::replace(&mut bodies.vel, velocities))
 }
 
 /// The contacts of the candidate pairs at the predicted configuration `x_mid`, warm started
 /// from the previous step's impulses, with the cohesive impulse of their bridge (0 if none).
+#[allow(clippy::too_many_arguments)]
 fn prepare<'a>(
     bodies: &'a SolverBodies,
+    start: &'a [BodyVelocity],
     x_mid: &'a [Vector],
     candidates: &'a [[u32; 2]],
     params: &Params,
@@ -84,7 +136,6 @@ fn prepare<'a>(
     cohesion: &'a FxHashMap<u64, f64>,
 ) -> impl Iterator<Item = Contact> + 'a {
     let (dt, lead) = (params.dt, (1.0 - params.solver.theta) * params.dt);
-    let push_limit = params.solver.max_push_speed * dt;
     let wall_poses: Vec<_> = (bodies.grains..bodies.len())
         .map(|k| pose(x_mid[k], rotate(bodies.q[k], bodies.vel[k].w, lead)))
         .collect();
@@ -112,36 +163,42 @@ fn prepare<'a>(
                 r_n: w.r_n,
                 r_t: w.r_t - w.r_t.dot(n) * n,
             });
-        Some(Contact {
+        let mut contact = Contact {
             i,
             j,
             n,
             a_i,
             a_j,
             gap,
-            bias: gap.max(-push_limit) / dt,
+            bias: 0.0,
             inv_w_nn: 1.0 / w_nn,
             inv_w_tt: 1.0 / w_tt,
             mu: materials.friction(bodies.material[iu], bodies.material[ju]),
             r_c: cohesion.get(&key).copied().unwrap_or(0.0),
             impulse,
             key,
-        })
+        };
+        // the gap at the start of the step, g^n = g_m - (1 - theta) dt u_n^n: its overlap is
+        // left to `push_out`
+        let g_start = gap - lead * contact.relative_velocity(start).dot(n);
+        contact.bias = (gap - g_start.min(0.0)) / dt;
+        Some(contact)
     })
 }
 
-/// `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1})` for every body, written back to
-/// the world with the end-of-step velocities.
+/// `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1} + w)` for every body, with `w` the
+/// push-out pseudo-velocity, written back to the world with the end-of-step velocities.
 fn integrate(
     world: &mut World,
     bodies: &SolverBodies,
     start: &[BodyVelocity],
+    push: Option<&[BodyVelocity]>,
     dt: f64,
     theta: f64,
 ) {
     for (k, &entity) in bodies.entity.iter().enumerate() {
         let (b0, b1) = (start[k], bodies.vel[k]);
-        let v = (1.0 - theta) * b0.v + theta * b1.v;
+        let v = (1.0 - theta) * b0.v + theta * b1.v + push.map_or(Vector::ZERO, |w| w[k].v);
         let w = (1.0 - theta) * b0.w + theta * b1.w;
         let (x, q, vel, ang) = world
             .query_one_mut::<(

@@ -21,7 +21,8 @@ pub fn wall_lift(world: &mut World, res: &mut Resources) {
     let Resources {
         clock, commands, ..
     } = res;
-    let mut lifted = world.query::<(Entity, &Lift, &Wall, &Position, &Orientation, &mut Velocity)>();
+    let mut lifted =
+        world.query::<(Entity, &Lift, &Wall, &Position, &Orientation, &mut Velocity)>();
     let mut lifted = lifted.iter().peekable();
     if lifted.peek().is_none() {
         return;

@@ -1,0 +1,295 @@
+//! The figures of a run folder: `figure-evolution.png` (panels at chosen times),
+//! `figure-final.png` (the final pile with its fitted slopes and angles) and `plots/*.png` (the
+//! columns of `series.csv` against time).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use talus_render::Renderer;
+use talus_snapshot::Snapshot;
+
+use crate::frames::{self, FrameStyle, Framing, Slope};
+use crate::store::{self, Stored};
+
+/// The evolution figure's file in a run folder.
+pub const EVOLUTION: &str = "figure-evolution.png";
+/// The final figure's file in a run folder.
+pub const FINAL: &str = "figure-final.png";
+/// The times (s) of the evolution figure's panels unless told otherwise: those of the paper.
+pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.5, 0.75, 2.0, 4.0];
+/// Columns of panels in the evolution figure.
+pub const EVOLUTION_COLUMNS: u32 = 3;
+/// Pixel size of a plot.
+pub const PLOT_SIZE: (u32, u32) = (960, 600);
+
+/// The entries of `stored` (sorted by time) nearest each of `times`, skipping the times past
+/// the last one.
+pub fn nearest(stored: &[Stored], times: &[f64]) -> Vec<usize> {
+    let Some(end) = stored.last().map(|s| s.time) else {
+        return Vec::new();
+    };
+    let distance = |k: usize, t: f64| (stored[k].time - t).abs();
+    times
+        .iter()
+        .filter(|&&t| t <= end + 1e-9 * end.max(1.0))
+        .filter_map(|&t| {
+            (0..stored.len()).min_by(|&a, &b| distance(a, t).total_cmp(&distance(b, t)))
+        })
+        .collect()
+}
+
+/// Writes the evolution figure of `stored` at `times` to `path`: one labelled panel per time,
+/// `(a) t = 0.00 s`, each rendered from the nearest snapshot. Returns the number of panels;
+/// with none (every time past the end) no figure is written.
+pub fn evolution(
+    renderer: &mut Renderer,
+    framing: &Framing,
+    style: &FrameStyle,
+    stored: &[Stored],
+    times: &[f64],
+    path: &Path,
+) -> Result<usize> {
+    let chosen = nearest(stored, times);
+    if chosen.is_empty() {
+        return Ok(0);
+    }
+    let panels = (b'a'..=b'z')
+        .zip(&chosen)
+        .map(|(letter, &k)| {
+            let snapshot = store::read(&stored[k].path)?;
+            let mut frame = frames::frame(&snapshot, framing, style);
+            frame.labels.clear(); // the panel's label carries the time
+            let image = renderer.render(&frame)?;
+            Ok((
+                format!("({}) t = {:.2} s", letter as char, snapshot.time),
+                image,
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let figure = talus_render::figure::evolution(&panels, EVOLUTION_COLUMNS);
+    talus_render::save_png(&figure, path)?;
+    Ok(panels.len())
+}
+
+/// Writes the final pile, `last`, to `path` with its fitted slopes drawn and its left and
+/// right angles of repose written on it.
+pub fn final_pile(
+    renderer: &mut Renderer,
+    framing: &Framing,
+    style: &FrameStyle,
+    last: &Snapshot,
+    path: &Path,
+) -> Result<()> {
+    let mut frame = frames::frame(last, framing, style);
+    let (left, right) = fitted_slopes(last);
+    frames::draw_slopes(&mut frame, framing, left, right);
+    talus_render::save_png(&renderer.render(&frame)?, path)?;
+    Ok(())
+}
+
+/// The measurement of the fitted slopes in the engine of the snapshot's dimension.
+macro_rules! slopes_in {
+    ($engine:ident, $snapshot:expr) => {{
+        use $engine::measure::{self, ContactSample, MeasureParams, WALL};
+        use $engine::{DIM, Vector, math::to_xyz};
+        let s: &Snapshot = $snapshot;
+        let vector = |p: &[f64; 3]| Vector::from_slice(&p[..DIM]);
+        let positions: Vec<Vector> = s.grains.iter().map(|g| vector(&g.position)).collect();
+        let radii: Vec<f64> = s.grains.iter().map(|g| g.radius).collect();
+        let index: HashMap<u32, u32> = (0..).zip(&s.grains).map(|(k, g)| (g.id, k)).collect();
+        let contacts: Vec<ContactSample> = s
+            .contacts
+            .iter()
+            .filter_map(|c| {
+                // A grain–wall contact has the wall first; the measurements want it second.
+                let (i, j) = if c.wall {
+                    (*index.get(&c.j)?, WALL)
+                } else {
+                    (*index.get(&c.i)?, *index.get(&c.j)?)
+                };
+                Some(ContactSample {
+                    i,
+                    j,
+                    normal: vector(&c.normal),
+                    normal_force: c.normal_force,
+                })
+            })
+            .collect();
+        let d_max = 2.0 * radii.iter().copied().fold(0.0, f64::max);
+        let pile = measure::pile_grains(&positions, &contacts, 0.0, d_max);
+        let angles = measure::repose_angles(
+            &positions,
+            &radii,
+            &pile,
+            d_max,
+            MeasureParams::default().axis_half_width,
+            measure::DEFAULT_SECTORS,
+        );
+        let slope = |line: Option<[Vector; 2]>, angle: Option<f64>| {
+            Some(Slope {
+                line: line?.map(to_xyz),
+                angle_deg: angle?,
+            })
+        };
+        angles.map_or((None, None), |a| {
+            (
+                slope(a.left_line, a.left_fit_deg),
+                slope(a.right_line, a.right_fit_deg),
+            )
+        })
+    }};
+}
+
+/// The left and right slopes of the pile in `snapshot`, fitted to its free surface as the
+/// engine's measurements do (any force-carrying contact counts; bins of the largest diameter).
+pub fn fitted_slopes(snapshot: &Snapshot) -> (Option<Slope>, Option<Slope>) {
+    if snapshot.dim == 3 {
+        slopes_in!(talus3d, snapshot)
+    } else {
+        slopes_in!(talus2d, snapshot)
+    }
+}
+
+/// Plots the columns of the time series `series` (a CSV file with a header, time first)
+/// against time, one PNG per quantity in `dir`; columns whose names differ only by a `left` or
+/// `right` word share a plot (`angle_left_fit_deg` and `angle_right_fit_deg` make
+/// `angle_fit_deg.png`). A name's last word, when a unit (`s`, `m`, `j`, `n`, `deg`, `kg`,
+/// `pa`), labels the axis. Returns the plots written.
+pub fn plots(series: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
+    let text = std::fs::read_to_string(series)
+        .with_context(|| format!("cannot read {}", series.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let rows: Vec<Vec<f64>> = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.trim().parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let time = header.iter().position(|&h| h == "time_s").unwrap_or(0);
+    let mut groups: Vec<(String, Vec<(String, usize)>)> = Vec::new();
+    for (column, name) in header.iter().enumerate().filter(|&(c, _)| c != time) {
+        let (key, series_name) = group_of(name);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push((series_name, column)),
+            None => groups.push((key, vec![(series_name, column)])),
+        }
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut written = Vec::new();
+    for (key, members) in groups {
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = members
+            .into_iter()
+            .map(|(name, column)| {
+                let at = |row: &Vec<f64>, c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+                let points = rows.iter().map(|r| (at(r, time), at(r, column))).collect();
+                (name, points)
+            })
+            .collect();
+        let (title, y_label) = describe(&key);
+        if let [(name, _)] = &mut series[..] {
+            name.clone_from(&title); // a lone series is named by the plot's title
+        }
+        let path = dir.join(format!("{key}.png"));
+        talus_render::plot::line_plot(&path, &title, "t (s)", &y_label, &series, PLOT_SIZE)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// The plot a column goes to and its name there: its name without a `left`/`right` word, and
+/// that word (or the whole name when it has none).
+fn group_of(name: &str) -> (String, String) {
+    let words: Vec<&str> = name.split('_').collect();
+    match words.iter().position(|&w| w == "left" || w == "right") {
+        Some(side) if words.len() > 1 => {
+            let rest: Vec<&str> = (0..words.len())
+                .filter(|&k| k != side)
+                .map(|k| words[k])
+                .collect();
+            (rest.join("_"), words[side].to_string())
+        }
+        _ => (name.to_string(), name.to_string()),
+    }
+}
+
+/// A plot's title and y-axis label from its key: `kinetic_energy_j` gives "Kinetic energy" and
+/// "kinetic energy (J)".
+fn describe(key: &str) -> (String, String) {
+    const UNITS: [(&str, &str); 7] = [
+        ("s", "s"),
+        ("m", "m"),
+        ("j", "J"),
+        ("n", "N"),
+        ("deg", "deg"),
+        ("kg", "kg"),
+        ("pa", "Pa"),
+    ];
+    let split = key.rsplit_once('_').and_then(|(stem, last)| {
+        let unit = UNITS.iter().find(|(suffix, _)| *suffix == last)?.1;
+        Some((stem, unit))
+    });
+    let (stem, unit) = match split {
+        Some((stem, unit)) => (stem, Some(unit)),
+        None => (key, None),
+    };
+    let words = stem.replace('_', " ");
+    let mut title = words.clone();
+    if let Some(first) = title.get(..1) {
+        title = first.to_uppercase() + &title[1..];
+    }
+    let y_label = unit.map_or(words.clone(), |u| format!("{words} ({u})"));
+    (title, y_label)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn left_and_right_columns_share_a_plot() {
+        assert_eq!(
+            group_of("angle_left_fit_deg"),
+            ("angle_fit_deg".into(), "left".into())
+        );
+        assert_eq!(group_of("foot_right_m"), ("foot_m".into(), "right".into()));
+        assert_eq!(
+            group_of("kinetic_energy_j"),
+            ("kinetic_energy_j".into(), "kinetic_energy_j".into())
+        );
+    }
+
+    #[test]
+    fn units_label_the_axis() {
+        assert_eq!(
+            describe("kinetic_energy_j"),
+            ("Kinetic energy".into(), "kinetic energy (J)".into())
+        );
+        assert_eq!(describe("contacts"), ("Contacts".into(), "contacts".into()));
+        assert_eq!(
+            describe("angle_fit_deg"),
+            ("Angle fit".into(), "angle fit (deg)".into())
+        );
+    }
+
+    #[test]
+    fn panels_take_the_nearest_snapshot_and_skip_times_past_the_end() {
+        let stored: Vec<Stored> = (0..5)
+            .map(|k| Stored {
+                index: k,
+                path: PathBuf::new(),
+                time: 0.1 * f64::from(k),
+            })
+            .collect();
+        assert_eq!(nearest(&stored, &[0.0, 0.14, 0.26, 0.4, 0.5]), [0, 1, 3, 4]);
+        assert!(nearest(&[], &[0.0]).is_empty());
+    }
+}

@@ -1,0 +1,526 @@
+//! From a [`Snapshot`] to a [`Frame`]: camera, grain colours, walls, contacts, bridges, time
+//! stamp and scale bar. Free of the dimension: a snapshot's vectors have three coordinates, the
+//! height along y in 2D (z = 0) and along z in 3D.
+
+use std::collections::HashMap;
+
+use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, palette};
+use talus_snapshot::{GrainState, Snapshot};
+
+/// What the grains' colours show.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColorMode {
+    /// Initial layer: horizontal strata of the deposit by each grain's starting height, in
+    /// alternating sand colours, so that the deformation shows.
+    #[default]
+    Layer,
+    /// Speed, viridis from rest to the speed of a fall from two mean grain diameters: the speed
+    /// scale of grains flowing over each other.
+    Speed,
+    /// Contact-force network: segments between the centres of touching grains, of a width
+    /// proportional to the normal force (half a mean radius at the frame's mean force, up to
+    /// two radii).
+    Force,
+    /// Capillary bridges: wet grains blue, dry grains sand, bridges as segments.
+    Bridges,
+    /// Coordination: force-carrying grain–grain contacts per grain, viridis from 0 to the
+    /// kissing number (6 in 2D, 12 in 3D).
+    Coordination,
+}
+
+/// How a 3D run is seen; a 2D run is always seen face on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum View {
+    /// From the side and above, in perspective.
+    #[default]
+    Perspective,
+    /// A cut through the pile's axis (the plane y = 0), seen face on: the grains behind it.
+    Cut,
+}
+
+/// How frames are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameStyle {
+    /// What the colours show.
+    pub color: ColorMode,
+    /// Image width and height in pixels.
+    pub size: (u32, u32),
+    /// The 3D view.
+    pub view: View,
+}
+
+impl Default for FrameStyle {
+    fn default() -> Self {
+        FrameStyle {
+            color: ColorMode::default(),
+            size: (1280, 720),
+            view: View::default(),
+        }
+    }
+}
+
+/// Standard gravity (m/s^2): the snapshot does not carry the scenario's, and the speed scale
+/// only needs its order of magnitude.
+const G: f64 = 9.81;
+/// The angle of the heap the framing makes room for (degrees): well below the usual angles of
+/// repose, so that the feet of a real pile stay inside.
+const HEAP_ANGLE_DEG: f64 = 15.0;
+/// Strata across the initial deposit's height.
+const STRATA: f64 = 10.0;
+/// Width of wall outlines and of the fitted slopes (pixels).
+const WALL_PX: f64 = 2.0;
+const SLOPE_PX: f64 = 4.0;
+/// 3D camera: elevation above the horizon and vertical field of view (degrees).
+const ELEVATION_DEG: f64 = 25.0;
+const FOV_Y_DEG: f64 = 30.0;
+
+/// What stays fixed over the frames of a run, computed once from its first snapshot so that
+/// the camera and the colour scales do not jump from frame to frame.
+///
+/// The view holds the initial deposit and the floor it will spread over: horizontally the
+/// larger of three times the deposit's width and the base of the heap of the same area (2D)
+/// or volume (3D) at 15 degrees, with 10 % margins; vertically the deposit and the floor below
+/// it, the floor near the bottom edge.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Framing {
+    camera: Camera,
+    /// World length of a pixel where the scale bar holds (m).
+    px: f64,
+    /// Which coordinate is the height: 1 (y) in 2D, 2 (z) in 3D.
+    up: usize,
+    /// The initial deposit's lowest point and the thickness of one stratum (m).
+    bottom: f64,
+    layer: f64,
+    /// Speed at the top of the colour scale (m/s).
+    speed: f64,
+    /// Mean grain radius (m): the width scale of the contact segments.
+    radius: f64,
+    scale_bar: ScaleBar,
+    /// The box (m) wall outlines are clipped to: unbounded walls (the floor) have outlines
+    /// far longer than the view, which perspective would show as long bands.
+    walls_box: [[f64; 3]; 2],
+    /// Wall colour: see-through in 3D, where the enclosure stands in front of the grains.
+    wall_color: [f32; 4],
+}
+
+impl Framing {
+    /// The framing of a run whose first snapshot is `first`, drawn as `style` says.
+    pub fn new(first: &Snapshot, style: &FrameStyle) -> Framing {
+        let up = if first.dim == 3 { 2 } else { 1 };
+        let horizontal: &[usize] = if first.dim == 3 { &[0, 1] } else { &[0] };
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for g in &first.grains {
+            for k in 0..3 {
+                lo[k] = lo[k].min(g.position[k] - g.radius);
+                hi[k] = hi[k].max(g.position[k] + g.radius);
+            }
+        }
+        if first.grains.is_empty() {
+            (lo, hi) = ([-0.01; 3], [0.01; 3]);
+            lo[up] = 0.0;
+        }
+        let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
+        let width = horizontal
+            .iter()
+            .map(|&k| hi[k] - lo[k])
+            .fold(0.0, f64::max);
+        let height = (hi[up] - lo[up]).max(f64::MIN_POSITIVE);
+        // The floor the deposit rests on or will fall to: the highest wall point below it
+        // (within a deposit's height), else the deposit's bottom.
+        let base = first
+            .walls
+            .iter()
+            .flat_map(|w| w.outline.iter().flatten())
+            .map(|p| p[up])
+            .filter(|&h| h <= lo[up] && h >= lo[up] - height)
+            .reduce(f64::max)
+            .unwrap_or(lo[up]);
+        let span = hi[up] - base;
+        let tan = HEAP_ANGLE_DEG.to_radians().tan();
+        let heap = if first.dim == 3 {
+            (3.0 * (0.5 * width).powi(2) * height / tan).cbrt()
+        } else {
+            (width * height / tan).sqrt()
+        };
+        let reach = 1.1 * (1.5 * width).max(heap);
+        let (w, h) = (f64::from(style.size.0), f64::from(style.size.1));
+        let aspect = w / h;
+        // Orthographic (2D and cut): the floor 9 % of the image height above its bottom edge,
+        // leaving the scale bar a strip of its own below.
+        let half_width = reach.max(0.6 * span * aspect);
+        let ortho_centre_height = base + 0.82 * half_width / aspect;
+        let f32s = |v: [f64; 3]| v.map(|c| c as f32);
+        let (camera, px) = match (first.dim, style.view) {
+            (3, View::Perspective) => {
+                let (tan_y, elevation) = (
+                    (0.5 * FOV_Y_DEG.to_radians()).tan(),
+                    ELEVATION_DEG.to_radians(),
+                );
+                let distance =
+                    1.15 * (reach / (tan_y * aspect)).max(0.6 * span / tan_y) + 0.5 * reach;
+                let target = [centre[0], centre[1], base + 0.35 * span];
+                let eye = [
+                    target[0],
+                    target[1] - distance * elevation.cos(),
+                    target[2] + distance * elevation.sin(),
+                ];
+                let camera = Camera::Perspective {
+                    eye: f32s(eye),
+                    target: f32s(target),
+                    fov_y_deg: FOV_Y_DEG as f32,
+                };
+                (camera, 2.0 * distance * tan_y / h)
+            }
+            (3, View::Cut) => {
+                let camera = Camera::CutAway {
+                    origin: f32s([centre[0], 0.0, ortho_centre_height]),
+                    normal: [0.0, -1.0, 0.0],
+                    up: [0.0, 0.0, 1.0],
+                    half_width: half_width as f32,
+                };
+                (camera, 2.0 * half_width / w)
+            }
+            _ => {
+                let camera = Camera::Ortho2d {
+                    center: [centre[0] as f32, ortho_centre_height as f32],
+                    half_width: half_width as f32,
+                };
+                (camera, 2.0 * half_width / w)
+            }
+        };
+        let mut walls_box = [[f64::NEG_INFINITY; 3], [f64::INFINITY; 3]];
+        let clip_reach = if first.dim == 3 {
+            (1.2 * reach).max(1.05 * half_width)
+        } else {
+            1.05 * half_width
+        };
+        for &k in horizontal {
+            walls_box[0][k] = centre[k] - clip_reach;
+            walls_box[1][k] = centre[k] + clip_reach;
+        }
+        (walls_box[0][up], walls_box[1][up]) = (base - span, base + 4.0 * span);
+        let mut wall_color = palette::srgb(0x80, 0x80, 0x80);
+        if first.dim == 3 {
+            wall_color[3] = 0.5;
+        }
+        let radius =
+            first.grains.iter().map(|g| g.radius).sum::<f64>() / first.grains.len().max(1) as f64;
+        Framing {
+            camera,
+            px,
+            up,
+            bottom: lo[up],
+            layer: height / STRATA,
+            speed: (2.0 * G * 4.0 * radius).sqrt(),
+            radius,
+            scale_bar: scale_bar(w * px / 6.0),
+            walls_box,
+            wall_color,
+        }
+    }
+
+    /// The width (m) of a band `pixels` wide where the scale bar holds.
+    pub fn pixels(&self, pixels: f64) -> f32 {
+        (pixels * self.px) as f32
+    }
+}
+
+/// The frame of `snapshot` drawn as `style` says, with the run's `framing`.
+pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Frame {
+    let paint = Paint::new(snapshot, framing, style.color);
+    // In 3D the links would be hidden inside the spheres they join: shrink the spheres.
+    let shrink = if snapshot.dim == 3 && !paint.links.is_empty() {
+        0.35
+    } else {
+        1.0
+    };
+    let grains = snapshot
+        .grains
+        .iter()
+        .zip(paint.colors)
+        .map(|(g, color)| Grain {
+            center: to_f32(g.position),
+            radius: (shrink * g.radius) as f32,
+            color,
+        })
+        .collect();
+    let walls = snapshot
+        .walls
+        .iter()
+        .flat_map(|w| &w.outline)
+        .filter_map(|&[a, b]| {
+            let [a, b] = clip(a, b, &framing.walls_box)?;
+            Some(Segment {
+                a: to_f32(a),
+                b: to_f32(b),
+                width: framing.pixels(WALL_PX),
+                color: framing.wall_color,
+            })
+        });
+    let (w, h) = style.size;
+    let size = (h as f32 / 24.0).max(12.0);
+    let margin = 0.5 * size;
+    let time = format!("t = {:.3} s", snapshot.time);
+    Frame {
+        width: w,
+        height: h,
+        background: [1.0, 1.0, 1.0, 1.0],
+        camera: framing.camera,
+        grains,
+        segments: walls.chain(paint.links).collect(),
+        triangles: Vec::new(),
+        labels: vec![
+            label(time, margin, margin, size),
+            label(paint.legend, margin, margin + 1.3 * size, 0.7 * size),
+        ],
+        scale_bar: Some(framing.scale_bar.clone()),
+    }
+}
+
+/// What a colour mode draws: a colour per grain, links between grains, and a line saying what
+/// they show.
+struct Paint {
+    colors: Vec<[f32; 4]>,
+    links: Vec<Segment>,
+    legend: String,
+}
+
+impl Paint {
+    fn new(snapshot: &Snapshot, framing: &Framing, mode: ColorMode) -> Paint {
+        let grains = &snapshot.grains;
+        let index: HashMap<u32, usize> =
+            grains.iter().enumerate().map(|(k, g)| (g.id, k)).collect();
+        let centre = |id: u32| index.get(&id).map(|&k| to_f32(grains[k].position));
+        let each = |color: &dyn Fn(&GrainState) -> [f32; 4]| grains.iter().map(color).collect();
+        match mode {
+            ColorMode::Layer => Paint {
+                colors: each(&|g| {
+                    let h = g.origin[framing.up] - framing.bottom;
+                    palette::strata((h / framing.layer).max(0.0) as usize)
+                }),
+                links: Vec::new(),
+                legend: format!(
+                    "colour: initial layer ({:.1} mm strata)",
+                    1e3 * framing.layer
+                ),
+            },
+            ColorMode::Speed => Paint {
+                colors: each(&|g| {
+                    let speed = g.velocity.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    palette::viridis((speed / framing.speed) as f32)
+                }),
+                links: Vec::new(),
+                legend: format!("colour: speed, 0 to {:.2} m/s", framing.speed),
+            },
+            ColorMode::Force => {
+                let contacts = &snapshot.contacts;
+                let mean = contacts.iter().map(|c| c.normal_force).sum::<f64>()
+                    / contacts.len().max(1) as f64;
+                let links = contacts
+                    .iter()
+                    .filter_map(|c| {
+                        // A wall has no centre: its contacts end at the contact point.
+                        let a = if c.wall {
+                            to_f32(c.point)
+                        } else {
+                            centre(c.i)?
+                        };
+                        Some(Segment {
+                            a,
+                            b: centre(c.j)?,
+                            width: force_width(c.normal_force, mean, framing.radius),
+                            color: palette::srgb(0x9b, 0x1c, 0x1c),
+                        })
+                    })
+                    .collect();
+                Paint {
+                    colors: each(&|_| palette::srgb(0xd8, 0xd4, 0xcc)),
+                    links,
+                    legend: format!(
+                        "force network: width \u{221d} normal force, mean {mean:.2e} N"
+                    ),
+                }
+            }
+            ColorMode::Bridges => {
+                let links: Vec<Segment> = snapshot
+                    .bridges
+                    .iter()
+                    .filter_map(|&[i, j]| {
+                        Some(Segment {
+                            a: centre(i)?,
+                            b: centre(j)?,
+                            width: (0.4 * framing.radius) as f32,
+                            color: palette::srgb(0x1f, 0x4e, 0x9c),
+                        })
+                    })
+                    .collect();
+                let wet = grains.iter().filter(|g| g.wet).count();
+                Paint {
+                    colors: each(&|g| {
+                        if g.wet {
+                            palette::srgb(0x7f, 0xa7, 0xd8)
+                        } else {
+                            palette::srgb(0xe8, 0xc9, 0x8a)
+                        }
+                    }),
+                    legend: format!("{} capillary bridges, {wet} wet grains", links.len()),
+                    links,
+                }
+            }
+            ColorMode::Coordination => {
+                let mut z = vec![0u32; grains.len()];
+                for c in snapshot.contacts.iter().filter(|c| !c.wall) {
+                    for id in [c.i, c.j] {
+                        if let Some(&k) = index.get(&id) {
+                            z[k] += 1;
+                        }
+                    }
+                }
+                // The most equal neighbours a grain can touch.
+                let kissing = if snapshot.dim == 3 { 12 } else { 6 };
+                Paint {
+                    colors: z
+                        .iter()
+                        .map(|&z| palette::viridis(z as f32 / kissing as f32))
+                        .collect(),
+                    links: Vec::new(),
+                    legend: format!("colour: force-carrying contacts per grain, 0 to {kissing}"),
+                }
+            }
+        }
+    }
+}
+
+/// The width (m) of a contact segment carrying `force` where the mean is `mean`: half the mean
+/// grain `radius` at the mean force, in proportion up to four times the mean (two radii), so
+/// that a single impact does not thin every other chain to nothing.
+fn force_width(force: f64, mean: f64, radius: f64) -> f32 {
+    (0.5 * radius * (force / mean).min(4.0)) as f32
+}
+
+/// A fitted slope of the pile: its segment (m) and its angle (degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slope {
+    /// The segment's ends.
+    pub line: [[f64; 3]; 2],
+    /// The angle of repose.
+    pub angle_deg: f64,
+}
+
+/// Draws the fitted `left` and `right` slopes on `frame` and writes their angles on it.
+pub fn draw_slopes(
+    frame: &mut Frame,
+    framing: &Framing,
+    left: Option<Slope>,
+    right: Option<Slope>,
+) {
+    let size = (frame.height as f32 / 16.0).max(14.0);
+    let y = 3.0 * size;
+    for (name, slope, x) in [
+        ("left", left, 0.5 * size),
+        ("right", right, 0.6 * frame.width as f32),
+    ] {
+        let text = match slope {
+            Some(s) => {
+                frame.segments.push(Segment {
+                    a: to_f32(s.line[0]),
+                    b: to_f32(s.line[1]),
+                    width: framing.pixels(SLOPE_PX),
+                    color: palette::srgb(0x1f, 0x3f, 0xbf),
+                });
+                format!("{name}: {:.1}\u{b0}", s.angle_deg)
+            }
+            None => format!("{name}: no slope"),
+        };
+        frame.labels.push(Label {
+            color: palette::srgb(0x1f, 0x3f, 0xbf),
+            ..label(text, x, y, size)
+        });
+    }
+}
+
+fn label(text: String, x: f32, y: f32, size: f32) -> Label {
+    Label {
+        text,
+        x,
+        y,
+        size,
+        color: palette::srgb(0x20, 0x20, 0x20),
+    }
+}
+
+/// The part of segment `ab` inside the box `[lo, hi]` (Liang–Barsky), if any.
+fn clip(a: [f64; 3], b: [f64; 3], [lo, hi]: &[[f64; 3]; 2]) -> Option<[[f64; 3]; 2]> {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        let d = b[k] - a[k];
+        if d == 0.0 {
+            if a[k] < lo[k] || a[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let (ta, tb) = ((lo[k] - a[k]) / d, (hi[k] - a[k]) / d);
+        t0 = t0.max(ta.min(tb));
+        t1 = t1.min(ta.max(tb));
+        if t0 > t1 {
+            return None;
+        }
+    }
+    let at = |t: f64| std::array::from_fn(|k| a[k] + t * (b[k] - a[k]));
+    Some([at(t0), at(t1)])
+}
+
+fn to_f32(v: [f64; 3]) -> [f32; 3] {
+    v.map(|c| c as f32)
+}
+
+/// A bar of a round length (1, 2 or 5 times a power of ten metres) no longer than `longest`.
+fn scale_bar(longest: f64) -> ScaleBar {
+    let decade = 10f64.powf(longest.log10().floor());
+    let length = [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * decade)
+        .find(|&l| l <= longest)
+        .unwrap_or(decade);
+    let label = if length >= 1.0 {
+        format!("{length} m")
+    } else if length >= 1e-3 {
+        format!("{} mm", round(length * 1e3))
+    } else {
+        format!("{} \u{b5}m", round(length * 1e6))
+    };
+    ScaleBar {
+        length: length as f32,
+        label,
+    }
+}
+
+/// Drops the float noise of a scaled round number (0.005 * 1e3 = 5.000000000000001).
+fn round(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_are_clipped_to_the_box() {
+        let unit = [[-1.0, -1.0, f64::NEG_INFINITY], [1.0, 1.0, f64::INFINITY]];
+        let clipped = clip([-3.0, 0.0, 0.0], [3.0, 0.0, 0.0], &unit);
+        assert_eq!(clipped, Some([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]));
+        assert_eq!(clip([2.0, 0.0, 0.0], [3.0, 1.0, 0.0], &unit), None);
+        let inside = [[0.5, 0.5, 0.0], [-0.5, 0.0, 0.0]];
+        assert_eq!(clip(inside[0], inside[1], &unit), Some(inside));
+    }
+
+    #[test]
+    fn scale_bars_are_round_lengths() {
+        assert_eq!(scale_bar(0.0081).label, "5 mm");
+        assert_eq!(scale_bar(0.0031).label, "2 mm");
+        assert_eq!(scale_bar(0.15).label, "100 mm");
+        assert_eq!(scale_bar(2.5).label, "2 m");
+        assert_eq!(scale_bar(0.00012).label, "100 \u{b5}m");
+    }
+}

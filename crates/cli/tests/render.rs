@@ -1,0 +1,250 @@
+//! `talus run` writes snapshots, frames, figures and plots; `talus render` draws them again from
+//! the snapshots; without a renderer the run still writes its data. Tiny scenarios, small frames.
+
+use std::path::{Path, PathBuf};
+
+use talus_cli::frames::{ColorMode, FrameStyle, View};
+use talus_cli::{Outputs, RenderOptions, render_run, run_scenario, run_scenario_with};
+use talus_render::RenderError;
+use talus_render::figure::evolution_size;
+
+/// A box of 30 grains on a floor, lifted at once: 6 outputs over 0.05 s.
+const PILE_2D: &str = r#"
+dim = 2
+duration = 0.05
+dt = 2e-4
+output_interval = 0.01
+default_friction = 0.4
+
+[[material]]
+name = "sand"
+density = 2650.0
+
+[[wall]]
+material = "sand"
+shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }
+
+[[wall]]
+material = "sand"
+shape = { kind = "cylinder", center = [0.0, 0.005], radius = 0.0015, height = 0.01 }
+lift = { velocity = [0.0, 0.05], start = 0.0 }
+
+[[grains]]
+material = "sand"
+fill = { kind = "lattice", min = [-0.0012, 0.0003], max = [0.0012, 0.003], radius = 0.00025, spacing = 0.0005 }
+"#;
+
+/// A few spheres in a cylinder on a floor: 3 outputs over 0.02 s.
+const PILE_3D: &str = r#"
+dim = 3
+duration = 0.02
+dt = 2e-4
+output_interval = 0.01
+default_friction = 0.4
+
+[[material]]
+name = "sand"
+density = 2650.0
+
+[[wall]]
+material = "sand"
+shape = { kind = "plane", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }
+
+[[wall]]
+material = "sand"
+shape = { kind = "cylinder", center = [0.0, 0.0, 0.005], radius = 0.0015, height = 0.01 }
+
+[[grains]]
+material = "sand"
+fill = { kind = "lattice", min = [-0.001, -0.001, 0.0003], max = [0.001, 0.001, 0.002], radius = 0.00025, spacing = 0.0006 }
+"#;
+
+/// A fresh run folder and its scenario file.
+fn setup(name: &str, scenario: &str) -> (PathBuf, PathBuf) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, scenario).unwrap();
+    (dir.join("run"), file)
+}
+
+fn options(color: ColorMode, size: (u32, u32), view: View, times: &[f64]) -> RenderOptions {
+    RenderOptions {
+        style: FrameStyle { color, size, view },
+        times: times.to_vec(),
+    }
+}
+
+fn run(scenario: &Path, out: &Path, options: &RenderOptions) -> Outputs {
+    let text = std::fs::read_to_string(scenario).unwrap();
+    run_scenario(scenario, &text, out, options).expect("the run")
+}
+
+/// The numbered files `prefix_NNNNN.ext` in `dir`, sorted.
+fn numbered(dir: &Path, prefix: &str, ext: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_str().unwrap();
+            name.starts_with(prefix) && name.ends_with(ext)
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn dimensions(path: &Path) -> (u32, u32) {
+    image::image_dimensions(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Asserts that `dir/frames` holds `count` frames of `size`, numbered as the snapshots.
+fn assert_frames(dir: &Path, count: usize, size: (u32, u32)) {
+    let frames = numbered(&dir.join("frames"), "frame_", ".png");
+    let snapshots = numbered(&dir.join("snapshots"), "snapshot_", ".json");
+    assert_eq!(frames.len(), count, "frames");
+    assert_eq!(snapshots.len(), count, "snapshots");
+    for (k, frame) in frames.iter().enumerate() {
+        assert!(frame.ends_with(format!("frame_{k:05}.png")), "{frame:?}");
+        assert_eq!(dimensions(frame), size, "{}", frame.display());
+    }
+}
+
+/// The fraction of `path`'s pixels that are not the white background.
+fn inked(path: &Path) -> f64 {
+    let img = image::open(path).unwrap().into_rgb8();
+    let ink = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    ink as f64 / f64::from(img.width() * img.height())
+}
+
+#[test]
+fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
+    let (out, scenario) = setup("cli-2d", PILE_2D);
+    let size = (160, 96);
+    let times = [0.0, 0.01, 0.02, 0.03, 0.04];
+    let outputs = run(
+        &scenario,
+        &out,
+        &options(ColorMode::Layer, size, View::Cut, &times),
+    );
+    assert_eq!(outputs.frames, 6);
+    assert_frames(&out, 6, size);
+    let frame = out.join("frames/frame_00000.png");
+    assert!(inked(&frame) > 0.01, "grains and walls are drawn");
+    for file in ["series.csv", "summary.json"] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+
+    let evolution = out.join("figure-evolution.png");
+    assert_eq!(outputs.panels, 5);
+    assert_eq!(dimensions(&evolution), evolution_size(size, 5, 3));
+    assert_eq!(dimensions(&out.join("figure-final.png")), size);
+    assert_eq!(
+        outputs.figures,
+        [evolution.clone(), out.join("figure-final.png")]
+    );
+    // One plot per series.csv column but time (none here has a left/right pair).
+    let header = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let columns = header.lines().next().unwrap().split(',').count();
+    assert_eq!(outputs.plots.len(), columns - 1);
+    let energy = out.join("plots/kinetic_energy_j.png");
+    assert!(outputs.plots.contains(&energy));
+    assert_eq!(dimensions(&energy), talus_cli::figures::PLOT_SIZE);
+    // The movie comes with ffmpeg, and only then.
+    let ffmpeg = std::process::Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_ok();
+    assert_eq!(outputs.movie, ffmpeg.then(|| out.join("movie.mp4")));
+    assert_eq!(out.join("movie.mp4").is_file(), ffmpeg);
+
+    // Re-rendered from the snapshots at another size and in another mode; the time past the
+    // end is skipped.
+    let size = (200, 120);
+    let again = render_run(
+        &out,
+        &options(
+            ColorMode::Force,
+            size,
+            View::Perspective,
+            &[0.0, 0.02, 10.0],
+        ),
+    )
+    .expect("render");
+    assert_eq!(again.frames, 6);
+    assert_frames(&out, 6, size);
+    assert_eq!(again.panels, 2);
+    assert_eq!(dimensions(&evolution), evolution_size(size, 2, 3));
+    assert_eq!(dimensions(&out.join("figure-final.png")), size);
+}
+
+#[test]
+fn every_colour_mode_and_view_draws_a_3d_run() {
+    let (out, scenario) = setup("cli-3d", PILE_3D);
+    let size = (120, 90);
+    let outputs = run(
+        &scenario,
+        &out,
+        &options(ColorMode::Layer, size, View::Perspective, &[0.0, 0.01]),
+    );
+    assert_eq!((outputs.frames, outputs.panels), (3, 2));
+    assert_frames(&out, 3, size);
+    assert!(inked(&out.join("frames/frame_00002.png")) > 0.01);
+    for color in [
+        ColorMode::Speed,
+        ColorMode::Force,
+        ColorMode::Bridges,
+        ColorMode::Coordination,
+    ] {
+        for view in [View::Perspective, View::Cut] {
+            let again = render_run(&out, &options(color, size, view, &[0.02]))
+                .unwrap_or_else(|e| panic!("{color:?} {view:?}: {e:#}"));
+            assert_eq!((again.frames, again.panels), (3, 1), "{color:?} {view:?}");
+            let final_frame = out.join("frames/frame_00002.png");
+            assert!(inked(&final_frame) > 0.01, "{color:?} {view:?}");
+        }
+    }
+}
+
+#[test]
+fn without_a_renderer_the_run_writes_its_data_and_no_images() {
+    let (out, scenario) = setup("cli-no-renderer", PILE_2D);
+    let text = std::fs::read_to_string(&scenario).unwrap();
+    let none = Err(RenderError::NoAdapter("none in this test".into()));
+    let outputs =
+        run_scenario_with(&scenario, &text, &out, &RenderOptions::default(), none).unwrap();
+    assert_eq!((outputs.frames, outputs.panels), (0, 0));
+    assert!(outputs.figures.is_empty() && outputs.movie.is_none());
+    assert!(!outputs.plots.is_empty());
+    assert_eq!(
+        numbered(&out.join("snapshots"), "snapshot_", ".json").len(),
+        6
+    );
+    assert!(!out.join("frames").exists());
+    for file in ["series.csv", "summary.json"] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+}
+
+#[test]
+fn render_names_a_missing_or_empty_run_folder() {
+    let (out, _) = setup("cli-empty", PILE_2D);
+    let missing = render_run(&out, &RenderOptions::default()).unwrap_err();
+    assert!(
+        format!("{missing:#}").contains("no such run folder"),
+        "{missing:#}"
+    );
+    std::fs::create_dir_all(&out).unwrap();
+    let empty = render_run(&out, &RenderOptions::default()).unwrap_err();
+    assert!(format!("{empty:#}").contains("no snapshots"), "{empty:#}");
+}
+
+#[test]
+fn a_bad_scenario_is_refused_before_the_run_folder_is_touched() {
+    let (out, scenario) = setup("cli-bad", &PILE_2D.replace("dim = 2", "dim = 4"));
+    let text = std::fs::read_to_string(&scenario).unwrap();
+    let error = run_scenario(&scenario, &text, &out, &RenderOptions::default()).unwrap_err();
+    assert!(format!("{error:#}").contains("dim"), "{error:#}");
+    assert!(!out.exists());
+}

@@ -1,0 +1,72 @@
+//! The state of a talus simulation as plain data, free of the dimension (vectors have three
+//! coordinates, z = 0 in 2D): what the 2D and 3D engines hand to renderers, measurements and
+//! files alike.
+#![warn(missing_docs)]
+
+use serde::{Deserialize, Serialize};
+
+/// A grain's state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GrainState {
+    /// Stable id.
+    pub id: u32,
+    /// Centre (m).
+    pub position: [f64; 3],
+    /// Velocity (m/s).
+    pub velocity: [f64; 3],
+    /// Angular velocity (rad/s; about z in 2D).
+    pub angular_velocity: [f64; 3],
+    /// Radius (m).
+    pub radius: f64,
+    /// Where it was at the start of the experiment (m).
+    pub origin: [f64; 3],
+    /// Whether it is wet.
+    pub wet: bool,
+}
+
+/// A wall, as lines to draw.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WallState {
+    /// Stable id.
+    pub id: u32,
+    /// Velocity (m/s).
+    pub velocity: [f64; 3],
+    /// Line segments that draw it (m).
+    pub outline: Vec<[[f64; 3]; 2]>,
+}
+
+/// A contact of the last step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactState {
+    /// Id of the first body (the wall, for a grain–wall contact).
+    pub i: u32,
+    /// Id of the second body.
+    pub j: u32,
+    /// Whether `i` is a wall.
+    pub wall: bool,
+    /// Contact point (m).
+    pub point: [f64; 3],
+    /// Unit normal from `i` to `j`.
+    pub normal: [f64; 3],
+    /// Normal force over the step (N): the normal impulse over `dt`.
+    pub normal_force: f64,
+}
+
+/// The state of a simulation at one time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// Number of dimensions.
+    pub dim: usize,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps done.
+    pub step: u64,
+    /// The grains, by id.
+    pub grains: Vec<GrainState>,
+    /// The walls, by id.
+    pub walls: Vec<WallState>,
+    /// The contacts of the last step that carry a force.
+    pub contacts: Vec<ContactState>,
+    /// The capillary bridges, as pairs of body ids.
+    pub bridges: Vec<[u32; 2]>,
+}
