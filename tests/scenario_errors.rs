@@ -120,3 +120,21 @@ fn grain_overlapping_a_wall_is_refused() {
 fn wrong_dimension_is_refused() {
     assert_names(&error_of("dim = 2", "dim = 3"), "dim");
 }
+
+#[test]
+fn capillary_section_is_read_and_checked() {
+    let wet = GOOD.replace(
+        "material = \"sand\"\nfill",
+        "material = \"sand\"\nwet = true\nfill",
+    ) + "\n[capillary]\nsurface_tension = 0.05\nvolume = { absolute = 1e-12 }\n";
+    let scenario = Scenario::parse(&wet, Path::new("wet.toml")).unwrap();
+    let app = scenario.build().unwrap();
+    assert_eq!(app.resources.params.capillary.surface_tension, 0.05);
+    assert_eq!(app.world.query::<&talus2d::Wet>().iter().count(), 1);
+    let bad = wet.replace("surface_tension = 0.05", "surface_tension = -1.0");
+    let error = Scenario::parse(&bad, Path::new("bad.toml")).and_then(|s| s.build().map(|_| ()));
+    assert_names(&error.unwrap_err().to_string(), "capillary.surface_tension");
+    let typo = wet.replace("surface_tension = 0.05", "surface_tensoin = 0.05");
+    let error = Scenario::parse(&typo, Path::new("bad.toml")).map(|_| ());
+    assert_names(&error.unwrap_err().to_string(), "surface_tensoin");
+}

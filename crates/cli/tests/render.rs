@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use talus_cli::figures;
 use talus_cli::frames::{ColorMode, FrameStyle, View};
 use talus_cli::{Outputs, RenderOptions, render_run, run_scenario, run_scenario_with};
 use talus_render::RenderError;
@@ -144,13 +145,25 @@ fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
         outputs.figures,
         [evolution.clone(), out.join("figure-final.png")]
     );
-    // One plot per series.csv column but time (none here has a left/right pair).
-    let header = std::fs::read_to_string(out.join("series.csv")).unwrap();
-    let columns = header.lines().next().unwrap().split(',').count();
-    assert_eq!(outputs.plots.len(), columns - 1);
+    // A plot for each series.csv column but time; left and right columns share theirs.
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let columns: Vec<&str> = series.lines().next().unwrap().split(',').skip(1).collect();
+    for column in &columns {
+        let words: Vec<&str> = column
+            .split('_')
+            .filter(|w| !["left", "right"].contains(w))
+            .collect();
+        let plot = out.join("plots").join(format!("{}.png", words.join("_")));
+        assert!(
+            outputs.plots.contains(&plot),
+            "no {} for {column}",
+            plot.display()
+        );
+    }
+    assert!(outputs.plots.len() <= columns.len());
     let energy = out.join("plots/kinetic_energy_j.png");
     assert!(outputs.plots.contains(&energy));
-    assert_eq!(dimensions(&energy), talus_cli::figures::PLOT_SIZE);
+    assert_eq!(dimensions(&energy), figures::PLOT_SIZE);
     // The movie comes with ffmpeg, and only then.
     let ffmpeg = std::process::Command::new("ffmpeg")
         .arg("-version")
@@ -210,6 +223,9 @@ fn every_colour_mode_and_view_draws_a_3d_run() {
 #[test]
 fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     let (out, scenario) = setup("cli-no-renderer", PILE_2D);
+    // An earlier run's images, which must not outlive it.
+    let small = options(ColorMode::Layer, (64, 48), View::Perspective, &[0.0]);
+    assert_eq!(run(&scenario, &out, &small).figures.len(), 2);
     let text = std::fs::read_to_string(&scenario).unwrap();
     let none = Err(RenderError::NoAdapter("none in this test".into()));
     let outputs =
@@ -221,7 +237,10 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
         numbered(&out.join("snapshots"), "snapshot_", ".json").len(),
         6
     );
-    assert!(!out.join("frames").exists());
+    assert!(numbered(&out.join("frames"), "frame_", ".png").is_empty());
+    for name in [figures::EVOLUTION, figures::FINAL, "movie.mp4"] {
+        assert!(!out.join(name).exists(), "{name}");
+    }
     for file in ["series.csv", "summary.json"] {
         assert!(out.join(file).is_file(), "{file}");
     }

@@ -3,6 +3,7 @@
 
 use crate::app::App;
 use crate::components::{Grain, Position};
+use crate::measure::Observables;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::snapshot::{self, Snapshot};
 use serde::Serialize;
@@ -45,6 +46,26 @@ pub struct FinalState {
     pub time_s: f64,
     /// Kinetic energy of the grains (J).
     pub kinetic_energy_j: f64,
+    /// Angle of repose left of the axis by the surface fit (deg).
+    pub angle_left_fit_deg: f64,
+    /// Angle of repose right of the axis by the surface fit (deg).
+    pub angle_right_fit_deg: f64,
+    /// Angle of repose left of the axis by the extreme grains (deg).
+    pub angle_left_extreme_deg: f64,
+    /// Angle of repose right of the axis by the extreme grains (deg).
+    pub angle_right_extreme_deg: f64,
+    /// Height of the pile on the axis (m).
+    pub height_m: f64,
+    /// Packing fraction of the pile.
+    pub packing_fraction: f64,
+    /// Coordination without rattlers.
+    pub coordination: f64,
+    /// Capillary bridges per grain.
+    pub bridges_per_grain: f64,
+    /// Fabric anisotropy of the force-carrying contacts.
+    pub anisotropy: f64,
+    /// Every measurement of the last step.
+    pub observables: Observables,
     /// A hash of the bits of the final positions: equal hashes, identical runs.
     pub state_hash: String,
 }
@@ -84,7 +105,8 @@ pub struct Summary {
     pub perf: Perf,
 }
 
-const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,iterations,residual,converged,max_overlap_m,unconverged_steps";
+/// The columns of `series.csv` before the [`Observables`].
+const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,iterations,residual,converged,max_overlap_m,unconverged_steps,bridges";
 
 /// Runs `scenario` to its end, writing `series.csv` and `summary.json` into `out`, and
 /// handing `on_output` the status and a snapshot at the start and at every output interval
@@ -103,7 +125,12 @@ pub fn run(
     let series_path = out.join("series.csv");
     let mut series =
         std::io::BufWriter::new(std::fs::File::create(&series_path).map_err(io(&series_path))?);
-    writeln!(series, "{SERIES_HEADER}").map_err(io(&series_path))?;
+    let observed: Vec<&str> = Observables::default()
+        .columns()
+        .iter()
+        .map(|c| c.0)
+        .collect();
+    writeln!(series, "{SERIES_HEADER},{}", observed.join(",")).map_err(io(&series_path))?;
 
     let grains = app.grain_count();
     let r_min = smallest_radius(&app);
@@ -125,9 +152,16 @@ pub fn run(
         interval_overlap = interval_overlap.max(stats.max_overlap);
         let clock = app.resources.clock;
         if clock.step % steps_per_row == 0 || clock.step == total_steps {
+            let observed: Vec<String> = app
+                .resources
+                .observables
+                .columns()
+                .iter()
+                .map(|c| c.1.to_string())
+                .collect();
             writeln!(
                 series,
-                "{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{}",
                 clock.time,
                 stats.kinetic_energy,
                 stats.contacts,
@@ -136,7 +170,9 @@ pub fn run(
                 stats.residual,
                 u8::from(stats.converged),
                 interval_overlap,
-                app.resources.unconverged_steps
+                app.resources.unconverged_steps,
+                stats.bridges,
+                observed.join(",")
             )
             .map_err(io(&series_path))?;
             // a row per interval is cheap to flush, and lets a long run be watched
@@ -149,6 +185,7 @@ pub fn run(
     series.flush().map_err(io(&series_path))?;
 
     let steps = app.resources.clock.step;
+    let last = crate::systems::observables(&app.world, &app.resources);
     let summary = Summary {
         scenario: scenario.file.display().to_string(),
         dim: crate::DIM,
@@ -157,6 +194,16 @@ pub fn run(
         end: FinalState {
             time_s: app.resources.clock.time,
             kinetic_energy_j: app.resources.stats.kinetic_energy,
+            angle_left_fit_deg: last.angle_left_fit_deg,
+            angle_right_fit_deg: last.angle_right_fit_deg,
+            angle_left_extreme_deg: last.angle_left_extreme_deg,
+            angle_right_extreme_deg: last.angle_right_extreme_deg,
+            height_m: last.height_m,
+            packing_fraction: last.packing_fraction,
+            coordination: last.coordination_no_rattlers,
+            bridges_per_grain: last.bridges_per_grain,
+            anisotropy: last.anisotropy,
+            observables: last,
             state_hash: state_hash(&app),
         },
         perf: Perf {

@@ -2,6 +2,7 @@
 
 use crate::capillary::CapillaryParams;
 use crate::math::{UP, Vector};
+use crate::measure::MeasureParams;
 use serde::{Deserialize, Serialize};
 
 /// How a grain's mass and rotational inertia follow from its radius and density.
@@ -79,6 +80,8 @@ pub struct Params {
     pub mass_model: MassModel,
     /// Capillary bridges between wet grains. Default [`CapillaryParams::default`].
     pub capillary: CapillaryParams,
+    /// How and how often the pile is measured.
+    pub measure: MeasureParams,
 }
 
 impl Default for Params {
@@ -89,6 +92,7 @@ impl Default for Params {
             solver: SolverParams::default(),
             mass_model: MassModel::Sphere,
             capillary: CapillaryParams::default(),
+            measure: MeasureParams::default(),
         }
     }
 }

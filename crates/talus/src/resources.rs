@@ -2,6 +2,7 @@
 
 use crate::geometry::CellGrid;
 use crate::materials::MaterialTable;
+use crate::measure::Observables;
 use crate::params::Params;
 use crate::solver::{Contact, SolverBodies, WarmStart};
 use hecs::CommandBuffer;
@@ -87,6 +88,9 @@ pub struct Resources {
     pub warm_start: WarmStart,
     /// What the last step measured of itself.
     pub stats: StepStats,
+    /// The latest full measurement of the pile (taken at the first step, then every
+    /// `params.measure.interval`).
+    pub observables: Observables,
     /// Steps whose solve did not converge.
     pub unconverged_steps: u64,
     /// Time per system.

@@ -5,9 +5,11 @@
 //! [`Scenario::build`]. Every error names the file and the key.
 
 use crate::app::{App, GrainSpec};
+use crate::capillary::{BridgeVolume, CapillaryParams};
 use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::math::{DIM, IDENTITY, Vector, parry, pose};
+use crate::measure::MeasureParams;
 use crate::params::{MassModel, Params, SolverParams};
 use crate::scenes::{Region, lattice_fill, random_fill};
 use crate::systems::Lift;
@@ -50,6 +52,12 @@ pub struct Scenario {
     /// Solver settings (each has a default).
     #[serde(default)]
     pub solver: SolverParams,
+    /// Capillary bridges between wet grains (each has a default).
+    #[serde(default)]
+    pub capillary: CapillaryParams,
+    /// How and how often the pile is measured (each has a default).
+    #[serde(default)]
+    pub measure: MeasureParams,
     /// The materials.
     #[serde(rename = "material")]
     pub materials: Vec<MaterialSpec>,
@@ -172,6 +180,10 @@ pub enum ShapeSpec {
 pub struct GrainSet {
     /// Material of the grains.
     pub material: String,
+    /// Whether the grains are wet (they form capillary bridges where they touch). Default
+    /// false.
+    #[serde(default)]
+    pub wet: bool,
     /// Where they are.
     pub fill: FillSpec,
 }
@@ -332,8 +344,39 @@ impl Scenario {
             dt: self.dt,
             solver: s.clone(),
             mass_model: self.mass_model,
-            ..Params::default()
+            capillary: self.capillary()?,
+            measure: self.measure()?,
         })
+    }
+
+    fn capillary(&self) -> Result<CapillaryParams, ScenarioError> {
+        let c = &self.capillary;
+        self.non_negative("capillary.surface_tension", c.surface_tension)?;
+        if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&c.contact_angle) {
+            return Err(self.error(
+                "capillary.contact_angle",
+                format!("must be in [0, pi/2] rad, not {}", c.contact_angle),
+            ));
+        }
+        if !c.decay_exponent.is_finite() {
+            return Err(self.error("capillary.decay_exponent", "must be finite"));
+        }
+        match c.volume {
+            BridgeVolume::Absolute(v) => self.positive("capillary.volume.absolute", v)?,
+            BridgeVolume::WaterContent(w) => self.positive("capillary.volume.water_content", w)?,
+        }
+        Ok(c.clone())
+    }
+
+    fn measure(&self) -> Result<MeasureParams, ScenarioError> {
+        let m = &self.measure;
+        self.positive("measure.interval", m.interval)?;
+        self.positive("measure.axis_half_width", m.axis_half_width)?;
+        self.positive("measure.probe_half_size", m.probe_half_size)?;
+        if m.sectors == 0 {
+            return Err(self.error("measure.sectors", "must be at least 1"));
+        }
+        Ok(m.clone())
     }
 
     /// The material table.
@@ -375,12 +418,17 @@ impl Scenario {
             )?;
             for (position, radius, velocity) in self.fill(&key, &set.fill)? {
                 self.check_walls(&app, &key, position, radius)?;
-                app.spawn_grain(GrainSpec {
+                let spec = GrainSpec {
                     position,
                     radius,
                     material,
                     velocity,
-                });
+                };
+                if set.wet {
+                    app.spawn_wet_grain(spec);
+                } else {
+                    app.spawn_grain(spec);
+                }
             }
         }
         Ok(app)

@@ -8,6 +8,6 @@ mod wall_lift;
 
 pub use broad_phase::broad_phase;
 pub use capillary::capillary;
-pub use measure::measure;
+pub use measure::{measure, observables};
 pub use nscd_solve::nscd_solve;
 pub use wall_lift::{Lift, wall_lift};
