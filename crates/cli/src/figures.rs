@@ -117,7 +117,7 @@ macro_rules! slopes_in {
             })
             .collect();
         let d_max = 2.0 * radii.iter().copied().fold(0.0, f64::max);
-        let pile = measure::pile_grains(&positions, &contacts, 0.0, d_max);
+        let pile = measure::pile_grains(&positions, &contacts, force_threshold(s), d_max);
         let angles = measure::repose_angles(
             &positions,
             &radii,
@@ -141,8 +141,23 @@ macro_rules! slopes_in {
     }};
 }
 
+/// The force (N) above which the engine's measurement counts a contact as force-carrying: a
+/// thousandth of the lightest grain's weight. The snapshot carries neither densities nor
+/// gravity, so the weight is that of a quartz sphere (2650 kg/m^3) under standard gravity:
+/// exact for the paper's sand, and for any other far below the forces that hold a pile.
+fn force_threshold(snapshot: &Snapshot) -> f64 {
+    const QUARTZ: f64 = 2650.0;
+    let r = snapshot
+        .grains
+        .iter()
+        .map(|g| g.radius)
+        .fold(f64::INFINITY, f64::min);
+    1e-3 * QUARTZ * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * frames::G
+}
+
 /// The left and right slopes of the pile in `snapshot`, fitted to its free surface as the
-/// engine's measurements do (any force-carrying contact counts; bins of the largest diameter).
+/// engine's measurements do (the same pile, bins of the largest diameter, and the default
+/// half-width of the band where the top is looked for).
 pub fn fitted_slopes(snapshot: &Snapshot) -> (Option<Slope>, Option<Slope>) {
     if snapshot.dim == 3 {
         slopes_in!(talus3d, snapshot)

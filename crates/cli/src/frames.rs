@@ -61,7 +61,7 @@ impl Default for FrameStyle {
 
 /// Standard gravity (m/s^2): the snapshot does not carry the scenario's, and the speed scale
 /// only needs its order of magnitude.
-const G: f64 = 9.81;
+pub(crate) const G: f64 = 9.81;
 /// The angle of the heap the framing makes room for (degrees): well below the usual angles of
 /// repose, so that the feet of a real pile stay inside.
 const HEAP_ANGLE_DEG: f64 = 15.0;

@@ -60,6 +60,28 @@ material = "sand"
 fill = { kind = "lattice", min = [-0.001, -0.001, 0.0003], max = [0.001, 0.001, 0.002], radius = 0.00025, spacing = 0.0006 }
 "#;
 
+/// 80 grains dropped in a heap on a floor, measured every 0.05 s.
+const HEAP_2D: &str = r#"
+dim = 2
+seed = 3
+duration = 0.15
+dt = 2e-4
+output_interval = 0.05
+default_friction = 0.4
+
+[[material]]
+name = "sand"
+density = 2650.0
+
+[[wall]]
+material = "sand"
+shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }
+
+[[grains]]
+material = "sand"
+fill = { kind = "random", min = [-0.002, 0.0], max = [0.002, 0.006], count = 80, radius = [0.00015, 0.0003] }
+"#;
+
 /// A fresh run folder and its scenario file.
 fn setup(name: &str, scenario: &str) -> (PathBuf, PathBuf) {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
@@ -266,4 +288,27 @@ fn a_bad_scenario_is_refused_before_the_run_folder_is_touched() {
     let error = run_scenario(&scenario, &text, &out, &RenderOptions::default()).unwrap_err();
     assert!(format!("{error:#}").contains("dim"), "{error:#}");
     assert!(!out.exists());
+}
+
+#[test]
+fn the_final_figure_shows_the_angles_the_run_measured() {
+    let (out, scenario) = setup("cli-heap", HEAP_2D);
+    let small = options(ColorMode::Layer, (64, 48), View::Perspective, &[0.0]);
+    run(&scenario, &out, &small);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let snapshots = talus_cli::store::list(&out).unwrap();
+    let last = talus_cli::store::read(&snapshots.last().unwrap().1).unwrap();
+    let (left, right) = figures::fitted_slopes(&last);
+    let mut compared = 0;
+    for (slope, key) in [(left, "angle_left_fit_deg"), (right, "angle_right_fit_deg")] {
+        let measured = summary["final"][key].as_f64();
+        let drawn = slope.map(|s| s.angle_deg);
+        match (drawn, measured) {
+            (Some(d), Some(m)) => assert!((d - m).abs() < 1e-9, "{key}: {d} drawn, {m} measured"),
+            _ => assert_eq!(drawn, measured, "{key}"),
+        }
+        compared += usize::from(measured.is_some());
+    }
+    assert!(compared > 0, "the heap has no fitted slope to compare");
 }
