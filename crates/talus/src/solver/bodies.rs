@@ -68,14 +68,6 @@ impl SolverBodies {
         self.x.is_empty()
     }
 
-    /// The smallest grain radius (m), or infinity without grains.
-    pub fn min_radius(&self) -> f64 {
-        self.radius[..self.grains]
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-    }
-
     /// The largest grain radius (m), or zero without grains.
     pub fn max_radius(&self) -> f64 {
         self.radius[..self.grains]
