@@ -3,6 +3,7 @@
 use crate::capillary::CapillaryParams;
 use crate::math::{UP, Vector};
 use crate::measure::MeasureParams;
+use crate::solver::Tolerance;
 use serde::{Deserialize, Serialize};
 
 /// How a grain's mass and rotational inertia follow from its radius and density.
@@ -44,6 +45,10 @@ pub struct SolverParams {
     /// Convergence threshold of the NLGS on the relative change of the impulses over a sweep,
     /// in both the quadratic-mean and the max norm. Default 1e-4 (the usual LMGC90 setting).
     pub tol: f64,
+    /// When set (m), the NLGS stops instead when no contact's velocity correction over a
+    /// sweep moves its end-of-step gap by more than this (MigFlow's criterion, which the
+    /// presets use with 1e-3 r_min); `tol` is then not used. Default: not set.
+    pub displacement_tol: Option<f64>,
     /// Largest number of NLGS sweeps in a step. Default 2000.
     pub max_iter: u32,
     /// Detection margin (m) added to the gap below which a pair enters the contact problem,
@@ -55,11 +60,22 @@ pub struct SolverParams {
     pub max_push_speed: f64,
 }
 
+impl SolverParams {
+    /// The stopping rule of the NLGS for a step of `dt` seconds.
+    pub fn tolerance(&self, dt: f64) -> Tolerance {
+        match self.displacement_tol {
+            Some(tol) => Tolerance::Displacement { tol, dt },
+            None => Tolerance::Impulse(self.tol),
+        }
+    }
+}
+
 impl Default for SolverParams {
     fn default() -> Self {
         SolverParams {
             theta: 0.5,
             tol: 1e-4,
+            displacement_tol: None,
             max_iter: 2000,
             alert_distance: 1e-5,
             max_push_speed: 1e-4,

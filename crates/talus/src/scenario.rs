@@ -331,6 +331,9 @@ impl Scenario {
             ));
         }
         self.positive("solver.tol", s.tol)?;
+        if let Some(tol) = s.displacement_tol {
+            self.positive("solver.displacement_tol", tol)?;
+        }
         self.non_negative("solver.alert_distance", s.alert_distance)?;
         self.positive("solver.max_push_speed", s.max_push_speed)?;
         if s.max_iter == 0 {

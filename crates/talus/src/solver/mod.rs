@@ -8,4 +8,4 @@ mod nlgs;
 
 pub use bodies::{BodyVelocity, SolverBodies};
 pub use contact::{Contact, Impulse, WarmStart, pair_key};
-pub use nlgs::{SolveReport, solve};
+pub use nlgs::{SolveReport, Tolerance, solve};

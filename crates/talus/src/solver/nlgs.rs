@@ -18,6 +18,22 @@
 use super::{Contact, SolverBodies};
 use crate::math::cross;
 
+/// When the sweeps stop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Tolerance {
+    /// The relative change of the impulses over a sweep is below this, in both the
+    /// quadratic-mean and the max norm (`model.md` section 4, LMGC90's criterion).
+    Impulse(f64),
+    /// Every contact's velocity correction over a sweep, times `dt`, is below `tol` metres:
+    /// no contact's end-of-step gap moved by more than `tol` (MigFlow's criterion).
+    Displacement {
+        /// Largest gap change (m).
+        tol: f64,
+        /// Time step (s).
+        dt: f64,
+    },
+}
+
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveReport {
@@ -27,7 +43,9 @@ pub struct SolveReport {
     pub residual: f64,
     /// Relative max-norm change of the impulses over the last sweep.
     pub residual_max: f64,
-    /// Whether both residuals fell below the tolerance.
+    /// Largest displacement correction (m) of a contact over the last sweep.
+    pub displacement: f64,
+    /// Whether the residuals fell below the tolerance.
     pub converged: bool,
 }
 
@@ -39,26 +57,27 @@ pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
     }
 }
 
-/// Sweeps `contacts` until the impulses change by less than `tol` (relative, in both the
-/// quadratic-mean and the max norm) or `max_iter` sweeps are done; `bodies.vel` ends as the
-/// end-of-step velocities.
+/// Sweeps `contacts` until the [`Tolerance`] is met or `max_iter` sweeps are done;
+/// `bodies.vel` ends as the end-of-step velocities.
 pub fn solve(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
-    tol: f64,
+    tolerance: Tolerance,
     max_iter: u32,
 ) -> SolveReport {
     apply_impulses(bodies, contacts);
     let mut report = SolveReport::default();
     while report.iterations < max_iter {
         let (mut sum_dr2, mut sum_r2, mut max_dr2, mut max_r2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut max_du2 = 0.0f64;
         for c in contacts.iter_mut() {
-            let dr2 = update(bodies, c);
+            let (dr2, du2) = update(bodies, c);
             let r2 = c.impulse.r_n * c.impulse.r_n + c.impulse.r_t.length_squared();
             sum_dr2 += dr2;
             sum_r2 += r2;
             max_dr2 = max_dr2.max(dr2);
             max_r2 = max_r2.max(r2);
+            max_du2 = max_du2.max(du2);
         }
         report.iterations += 1;
         (report.residual, report.residual_max) = if sum_r2 > 0.0 {
@@ -66,17 +85,24 @@ pub fn solve(
         } else {
             (0.0, 0.0)
         };
-        if report.residual < tol && report.residual_max < tol {
-            report.converged = true;
+        report.converged = match tolerance {
+            Tolerance::Impulse(tol) => report.residual < tol && report.residual_max < tol,
+            Tolerance::Displacement { tol, dt } => {
+                report.displacement = dt * max_du2.sqrt();
+                report.displacement < tol
+            }
+        };
+        if report.converged {
             break;
         }
     }
     report
 }
 
-/// The local Signorini–Coulomb update of one contact; returns the squared impulse change.
+/// The local Signorini–Coulomb update of one contact; returns the squared changes of the
+/// impulse and of the contact's own relative velocity `W_aa dr`.
 #[inline]
-fn update(bodies: &mut SolverBodies, c: &mut Contact) -> f64 {
+fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
     let u = c.relative_velocity(&bodies.vel);
     let u_n = u.dot(c.n);
     let u_t = u - u_n * c.n;
@@ -94,9 +120,11 @@ fn update(bodies: &mut SolverBodies, c: &mut Contact) -> f64 {
     };
     c.impulse.r_n = r_n;
     c.impulse.r_t = r_t;
-    let dp = (r_n - old.r_n) * c.n + (r_t - old.r_t);
+    let (dr_n, dr_t) = (r_n - old.r_n, r_t - old.r_t);
+    let dp = dr_n * c.n + dr_t;
     push(bodies, c, dp);
-    dp.length_squared()
+    let du2 = (dr_n / c.inv_w_nn).powi(2) + dr_t.length_squared() / (c.inv_w_tt * c.inv_w_tt);
+    (dp.length_squared(), du2)
 }
 
 /// Applies the impulse `p` to body `j` and its opposite to body `i`.

@@ -50,7 +50,8 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     contacts.extend(prepare(
         bodies, &start, &x_mid, candidates, params, materials, warm_start, cohesion,
     ));
-    let report = solve(bodies, contacts, params.solver.tol, params.solver.max_iter);
+    let tolerance = params.solver.tolerance(dt);
+    let report = solve(bodies, contacts, tolerance, params.solver.max_iter);
     let push = push_out(bodies, contacts, params);
 
     warm_start.clear();
@@ -116,7 +117,7 @@ fn push_out(
     solve(
         bodies,
         &mut overlapping,
-        params.solver.tol,
+        params.solver.tolerance(dt),
         params.solver.max_iter,
     );
     Some(std::mem::replace(&mut bodies.vel, velocities))
