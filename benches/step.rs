@@ -32,7 +32,14 @@ macro_rules! bench_dim {
                     b.iter_batched_ref(
                         || (bodies.clone(), contacts.clone()),
                         // tol = 0: exactly SWEEPS sweeps
-                        |(bodies, contacts)| $talus::solver::solve(bodies, contacts, $talus::solver::Tolerance::Impulse(0.0), SWEEPS),
+                        |(bodies, contacts)| {
+                            $talus::solver::solve(
+                                bodies,
+                                contacts,
+                                $talus::solver::Tolerance::Impulse(0.0),
+                                SWEEPS,
+                            )
+                        },
                         criterion::BatchSize::LargeInput,
                     )
                 });

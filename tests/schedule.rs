@@ -10,7 +10,7 @@ in_both_dims! {
         let mut app = app_with(0.4, Params::default());
         assert_eq!(
             app.schedule.names(),
-            ["wall_lift", "broad_phase", "capillary", "nscd_solve", "measure"]
+            ["wall_lift", "lost_grains", "broad_phase", "capillary", "nscd_solve", "measure"]
         );
         let log = Arc::new(Mutex::new(Vec::new()));
         let before = log.clone();
@@ -30,7 +30,7 @@ in_both_dims! {
             .unwrap();
         assert_eq!(
             app.schedule.names(),
-            ["wall_lift", "first_probe", "broad_phase", "capillary", "nscd_solve", "second_probe"]
+            ["wall_lift", "lost_grains", "first_probe", "broad_phase", "capillary", "nscd_solve", "second_probe"]
         );
         app.step();
         app.step();

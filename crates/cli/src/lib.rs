@@ -243,6 +243,10 @@ pub fn run_scenario_with(
     );
     let started = Instant::now();
     let mut on_output = |s: RunStatus, snapshot: &Snapshot| {
+        if s.settling {
+            bar.set_message(format!("settling the deposit: {:.3} s", s.time));
+            return;
+        }
         bar.set_position((1000.0 * s.time / s.duration) as u64);
         let rate = s.steps as f64 / started.elapsed().as_secs_f64();
         bar.set_message(format!(
@@ -448,6 +452,7 @@ struct RunStatus {
     time: f64,
     duration: f64,
     steps: u64,
+    settling: bool,
 }
 
 impl From<talus2d::output::RunStatus> for RunStatus {
@@ -456,6 +461,7 @@ impl From<talus2d::output::RunStatus> for RunStatus {
             time: s.time,
             duration: s.duration,
             steps: s.steps,
+            settling: s.settling,
         }
     }
 }
@@ -466,6 +472,7 @@ impl From<talus3d::output::RunStatus> for RunStatus {
             time: s.time,
             duration: s.duration,
             steps: s.steps,
+            settling: s.settling,
         }
     }
 }

@@ -7,6 +7,7 @@ use crate::components::{
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;
 use crate::math::{ANG_ZERO, IDENTITY, Rotation, Vector};
+use crate::params::SettleParams;
 use crate::resources::Resources;
 use crate::systems;
 use hecs::{Entity, World};
@@ -34,10 +35,11 @@ pub enum ScheduleError {
 
 impl Schedule {
     /// The standard NSCD step:
-    /// `wall_lift -> broad_phase -> capillary -> nscd_solve -> measure`.
+    /// `wall_lift -> lost_grains -> broad_phase -> capillary -> nscd_solve -> measure`.
     pub fn standard() -> Self {
         let mut s = Schedule::default();
         s.push("wall_lift", systems::wall_lift);
+        s.push("lost_grains", systems::lost_grains);
         s.push("broad_phase", systems::broad_phase);
         s.push("capillary", systems::capillary);
         s.push("nscd_solve", systems::nscd_solve);
@@ -131,6 +133,29 @@ pub struct GrainSpec {
     pub material: MaterialId,
     /// Initial velocity (m/s).
     pub velocity: Vector,
+}
+
+/// How a deposit settled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settled {
+    /// Simulated time it took (s).
+    pub time: f64,
+    /// Steps it took.
+    pub steps: u64,
+    /// Root-mean-square speed of the grains at the end (m/s).
+    pub speed: f64,
+}
+
+/// A deposit that was still moving at `settle.max_time`.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "the deposit did not settle: its grains still move at {speed:.3e} m/s (root mean square) after {time} s"
+)]
+pub struct SettleError {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Root-mean-square speed of the grains (m/s).
+    pub speed: f64,
 }
 
 /// A simulation: the world of entities, the shared resources and the schedule.
@@ -263,6 +288,60 @@ impl App {
         }
         resources.clock.step += 1;
         resources.clock.time = resources.clock.step as f64 * resources.params.dt;
+    }
+
+    /// Lets the grains settle under gravity with every wall fixed until their root-mean-square
+    /// speed is below `settle.speed`, and no sooner than a grain takes to fall one largest
+    /// diameter (a deposit starts at rest: it must have had time to move); then starts the
+    /// experiment: the clock goes back to 0, every grain's [`Origin`] is where it rests, and
+    /// the step statistics start afresh. `progress` gets the settling time every step.
+    pub fn settle(
+        &mut self,
+        settle: &SettleParams,
+        mut progress: impl FnMut(&App),
+    ) -> Result<Settled, SettleError> {
+        let (mass, r_max) = self
+            .world
+            .query::<&Grain>()
+            .iter()
+            .fold((0.0, 0.0f64), |(m, r), g| (m + g.mass, r.max(g.radius)));
+        let g = self.resources.params.gravity.length();
+        let at_least = if g > 0.0 {
+            (4.0 * r_max / g).sqrt()
+        } else {
+            0.0
+        };
+        self.resources.settling = true;
+        let rms_speed = |app: &App| (2.0 * app.resources.stats.kinetic_energy / mass).sqrt();
+        loop {
+            self.step();
+            progress(self);
+            let time = self.resources.clock.time;
+            if time >= at_least && !(rms_speed(self) >= settle.speed) {
+                break;
+            }
+            if time >= settle.max_time {
+                self.resources.settling = false;
+                return Err(SettleError {
+                    time,
+                    speed: rms_speed(self),
+                });
+            }
+        }
+        let settled = Settled {
+            time: self.resources.clock.time,
+            steps: self.resources.clock.step,
+            speed: rms_speed(self),
+        };
+        for (x, origin) in self.world.query_mut::<(&Position, &mut Origin)>() {
+            origin.0 = x.0;
+        }
+        let res = &mut self.resources;
+        res.settling = false;
+        res.clock = Default::default();
+        res.unconverged_steps = 0;
+        res.profile = Default::default();
+        Ok(settled)
     }
 
     /// Runs steps until the simulated time reaches `time` (s).

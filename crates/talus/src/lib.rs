@@ -21,6 +21,7 @@ compile_error!("build talus through talus2d (feature dim2) or talus3d (feature d
 
 mod app;
 pub mod capillary;
+pub mod checkpoint;
 pub mod components;
 pub mod geometry;
 mod materials;
@@ -35,12 +36,12 @@ pub mod snapshot;
 pub mod solver;
 pub mod systems;
 
-pub use app::{App, GrainSpec, Schedule, ScheduleError, SystemFn};
+pub use app::{App, GrainSpec, Schedule, ScheduleError, SettleError, Settled, SystemFn};
 pub use capillary::{BridgeVolume, CapillaryParams};
 pub use components::*;
 pub use geometry::WallShape;
 pub use hecs;
 pub use materials::{MaterialId, MaterialTable};
 pub use math::{AngVector, DIM, Rotation, Vector};
-pub use params::{MassModel, Params, SolverParams};
+pub use params::{Domain, MassModel, Params, SettleParams, SolverParams};
 pub use resources::{Clock, Profile, Resources, StepStats};

@@ -2,6 +2,7 @@
 //! `summary.json`, both in the run folder.
 
 use crate::app::App;
+use crate::checkpoint::{Checkpoint, CheckpointError, RunTotals};
 use crate::components::{Grain, Position};
 use crate::measure::Observables;
 use crate::scenario::{Scenario, ScenarioError};
@@ -18,6 +19,17 @@ pub enum RunError {
     /// The scenario is wrong.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// The checkpoint to resume from is missing or broken.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The deposit did not settle.
+    #[error("{}: settle: {source}", file.display())]
+    Settle {
+        /// The scenario file.
+        file: PathBuf,
+        /// What happened.
+        source: crate::SettleError,
+    },
     /// An output could not be written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -37,6 +49,8 @@ pub struct RunStatus {
     pub duration: f64,
     /// Steps done.
     pub steps: u64,
+    /// Whether the deposit is settling before t = 0 (`time` is then the settling time).
+    pub settling: bool,
 }
 
 /// The final state of a run.
@@ -64,6 +78,8 @@ pub struct FinalState {
     pub bridges_per_grain: f64,
     /// Fabric anisotropy of the force-carrying contacts.
     pub anisotropy: f64,
+    /// Grains removed because they left the domain.
+    pub grains_lost: u64,
     /// Every measurement of the last step.
     pub observables: Observables,
     /// A hash of the bits of the final positions: equal hashes, identical runs.
@@ -87,6 +103,19 @@ pub struct Perf {
     pub systems_s: Vec<(String, f64)>,
 }
 
+/// How the deposit settled.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct SettleSummary {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Root-mean-square speed of the grains at the end (m/s).
+    pub rms_speed_m_s: f64,
+    /// Wall-clock time (s).
+    pub wall_s: f64,
+}
+
 /// `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -98,6 +127,8 @@ pub struct Summary {
     pub grains: usize,
     /// The scenario's seed.
     pub seed: u64,
+    /// How the deposit settled before t = 0 (absent without a `[settle]` section).
+    pub settle: Option<SettleSummary>,
     /// The final state.
     #[serde(rename = "final")]
     pub end: FinalState,
@@ -108,12 +139,36 @@ pub struct Summary {
 /// The columns of `series.csv` before the [`Observables`].
 const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,iterations,residual,converged,max_overlap_m,unconverged_steps,bridges";
 
-/// Runs `scenario` to its end, writing `series.csv` and `summary.json` into `out`, and
-/// handing `on_output` the status and a snapshot at the start and at every output interval
-/// (to draw a frame, store the state or show progress).
+/// The checkpoint of a run folder, rewritten at every output interval.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// Runs `scenario` to its end, writing `series.csv`, `summary.json` and a checkpoint into
+/// `out`, and handing `on_output` the status and a snapshot at the start and at every output
+/// interval (to draw a frame, store the state or show progress).
 pub fn run(
     scenario: &Scenario,
     out: &Path,
+    on_output: impl FnMut(RunStatus, &Snapshot),
+) -> Result<Summary, RunError> {
+    run_from(scenario, out, None, on_output)
+}
+
+/// Goes on with the run of `scenario` in `out` from its checkpoint, to the same end, the same
+/// files and the same final state as a run never interrupted. `on_output` is called as by
+/// [`run`], from the checkpoint on.
+pub fn resume(
+    scenario: &Scenario,
+    out: &Path,
+    on_output: impl FnMut(RunStatus, &Snapshot),
+) -> Result<Summary, RunError> {
+    let checkpoint = Checkpoint::read(&out.join(CHECKPOINT))?;
+    run_from(scenario, out, Some(checkpoint), on_output)
+}
+
+fn run_from(
+    scenario: &Scenario,
+    out: &Path,
+    checkpoint: Option<Checkpoint>,
     mut on_output: impl FnMut(RunStatus, &Snapshot),
 ) -> Result<Summary, RunError> {
     let mut app = scenario.build()?;
@@ -123,19 +178,6 @@ pub fn run(
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     let series_path = out.join("series.csv");
-    let mut series =
-        std::io::BufWriter::new(std::fs::File::create(&series_path).map_err(io(&series_path))?);
-    let observed: Vec<&str> = Observables::default()
-        .columns()
-        .iter()
-        .map(|c| c.0)
-        .collect();
-    writeln!(series, "{SERIES_HEADER},{}", observed.join(",")).map_err(io(&series_path))?;
-
-    let grains = app.grain_count();
-    let r_min = smallest_radius(&app);
-    let started = Instant::now();
-    let (mut iterations, mut worst_overlap, mut interval_overlap) = (0u64, 0.0f64, 0.0f64);
     let dt = app.resources.params.dt;
     let steps_per_row = (scenario.output_interval / dt).round().max(1.0) as u64;
     let total_steps = (scenario.duration / dt).round() as u64;
@@ -143,12 +185,45 @@ pub fn run(
         time: app.resources.clock.time,
         duration: scenario.duration,
         steps: app.resources.clock.step,
+        settling: app.resources.settling,
     };
+    let settle_started = Instant::now();
+    let mut totals = match &checkpoint {
+        Some(checkpoint) => {
+            checkpoint.restore(&mut app);
+            checkpoint.totals
+        }
+        None => RunTotals {
+            grains: app.grain_count(),
+            r_min: smallest_radius(&app),
+            settle: match &scenario.settle {
+                Some(settle) => Some(settle_deposit(scenario, &mut app, settle, |app| {
+                    if app.resources.clock.step % steps_per_row == 0 {
+                        on_output(status(app), &snapshot::capture(app));
+                    }
+                })?),
+                None => None,
+            },
+            ..RunTotals::default()
+        },
+    };
+    let started = Instant::now();
+    if let Some(settle) = &mut totals.settle
+        && checkpoint.is_none()
+    {
+        settle.wall_s = (started - settle_started).as_secs_f64();
+    }
+    let mut series = std::io::BufWriter::new(
+        open_series(&series_path, checkpoint.as_ref().map(Checkpoint::time))
+            .map_err(io(&series_path))?,
+    );
     on_output(status(&app), &snapshot::capture(&app));
+    let checkpoint_path = out.join(CHECKPOINT);
+    let mut interval_overlap = 0.0f64;
     while app.resources.clock.step < total_steps {
         app.step();
         let stats = app.resources.stats;
-        iterations += u64::from(stats.iterations);
+        totals.iterations += u64::from(stats.iterations);
         interval_overlap = interval_overlap.max(stats.max_overlap);
         let clock = app.resources.clock;
         if clock.step % steps_per_row == 0 || clock.step == total_steps {
@@ -177,8 +252,16 @@ pub fn run(
             .map_err(io(&series_path))?;
             // a row per interval is cheap to flush, and lets a long run be watched
             series.flush().map_err(io(&series_path))?;
-            worst_overlap = worst_overlap.max(interval_overlap);
+            totals.worst_overlap = totals.worst_overlap.max(interval_overlap);
             interval_overlap = 0.0;
+            Checkpoint::capture(
+                &app,
+                RunTotals {
+                    wall_s: totals.wall_s + started.elapsed().as_secs_f64(),
+                    ..totals
+                },
+            )
+            .write(&checkpoint_path)?;
             on_output(status(&app), &snapshot::capture(&app));
         }
     }
@@ -189,8 +272,9 @@ pub fn run(
     let summary = Summary {
         scenario: scenario.file.display().to_string(),
         dim: crate::DIM,
-        grains,
+        grains: totals.grains,
         seed: scenario.seed,
+        settle: totals.settle,
         end: FinalState {
             time_s: app.resources.clock.time,
             kinetic_energy_j: app.resources.stats.kinetic_energy,
@@ -203,15 +287,16 @@ pub fn run(
             coordination: last.coordination_no_rattlers,
             bridges_per_grain: last.bridges_per_grain,
             anisotropy: last.anisotropy,
+            grains_lost: app.resources.grains_lost,
             observables: last,
             state_hash: state_hash(&app),
         },
         perf: Perf {
             steps,
-            wall_s: started.elapsed().as_secs_f64(),
-            mean_iterations: iterations as f64 / steps.max(1) as f64,
+            wall_s: totals.wall_s + started.elapsed().as_secs_f64(),
+            mean_iterations: totals.iterations as f64 / steps.max(1) as f64,
             unconverged_steps: app.resources.unconverged_steps,
-            max_overlap_rel: worst_overlap / r_min,
+            max_overlap_rel: totals.worst_overlap / totals.r_min,
             systems_s: app
                 .resources
                 .profile
@@ -225,6 +310,51 @@ pub fn run(
     let summary_path = out.join("summary.json");
     write_atomic(&summary_path, json.as_bytes()).map_err(io(&summary_path))?;
     Ok(summary)
+}
+
+/// Settles the deposit of `app` ([`App::settle`]).
+fn settle_deposit(
+    scenario: &Scenario,
+    app: &mut App,
+    settle: &crate::SettleParams,
+    progress: impl FnMut(&App),
+) -> Result<SettleSummary, RunError> {
+    let settled = app
+        .settle(settle, progress)
+        .map_err(|source| RunError::Settle {
+            file: scenario.file.clone(),
+            source,
+        })?;
+    Ok(SettleSummary {
+        time_s: settled.time,
+        steps: settled.steps,
+        rms_speed_m_s: settled.speed,
+        wall_s: 0.0,
+    })
+}
+
+/// `series.csv` with its header, ready for the rows after `resumed_at` (s): a new file, or,
+/// for a resumed run, the file with its rows up to `resumed_at`, those after it dropped
+/// (written after the checkpoint by the interrupted run).
+fn open_series(path: &Path, resumed_at: Option<f64>) -> std::io::Result<std::fs::File> {
+    let observed: Vec<&str> = Observables::default()
+        .columns()
+        .iter()
+        .map(|c| c.0)
+        .collect();
+    let mut text = format!("{SERIES_HEADER},{}\n", observed.join(","));
+    if let Some(at) = resumed_at {
+        let old = std::fs::read_to_string(path)?;
+        for row in old.lines().skip(1) {
+            let time = row.split(',').next().and_then(|t| t.parse::<f64>().ok());
+            if time.is_some_and(|t| t <= at) {
+                text.push_str(row);
+                text.push('\n');
+            }
+        }
+    }
+    write_atomic(path, text.as_bytes())?;
+    std::fs::OpenOptions::new().append(true).open(path)
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so that a killed run

@@ -83,6 +83,44 @@ impl Default for SolverParams {
     }
 }
 
+/// An axis-aligned box that grains must stay in (m): a grain whose centre leaves it (off the
+/// edge of the floor) is removed and counted.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Lower corner (m).
+    pub min: Vector,
+    /// Upper corner (m).
+    pub max: Vector,
+}
+
+impl Domain {
+    /// Whether `x` is inside.
+    pub fn contains(&self, x: Vector) -> bool {
+        x.cmpge(self.min).all() && x.cmple(self.max).all()
+    }
+}
+
+/// How the deposit settles before the experiment starts (`model.md` section 6).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SettleParams {
+    /// The grains are at rest once their root-mean-square speed `sqrt(2 E_k / M)` (rotation
+    /// included in `E_k`) is below this (m/s). Default 1e-3 m/s.
+    pub speed: f64,
+    /// Simulated time after which a deposit still moving is an error (s). Default 1 s.
+    pub max_time: f64,
+}
+
+impl Default for SettleParams {
+    fn default() -> Self {
+        SettleParams {
+            speed: 1e-3,
+            max_time: 1.0,
+        }
+    }
+}
+
 /// Global parameters of a simulation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params {
@@ -98,6 +136,8 @@ pub struct Params {
     pub capillary: CapillaryParams,
     /// How and how often the pile is measured.
     pub measure: MeasureParams,
+    /// Where grains must stay. Default: everywhere.
+    pub domain: Option<Domain>,
 }
 
 impl Default for Params {
@@ -109,6 +149,7 @@ impl Default for Params {
             mass_model: MassModel::Sphere,
             capillary: CapillaryParams::default(),
             measure: MeasureParams::default(),
+            domain: None,
         }
     }
 }

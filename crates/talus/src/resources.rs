@@ -91,6 +91,11 @@ pub struct Resources {
     /// The latest full measurement of the pile (taken at the first step, then every
     /// `params.measure.interval`).
     pub observables: Observables,
+    /// Whether the deposit is settling before the experiment ([`crate::App::settle`]): the
+    /// walls stay fixed and the pile is not measured.
+    pub settling: bool,
+    /// Grains removed because they left `params.domain`.
+    pub grains_lost: u64,
     /// Steps whose solve did not converge.
     pub unconverged_steps: u64,
     /// Time per system.

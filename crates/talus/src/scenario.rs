@@ -10,8 +10,8 @@ use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::math::{DIM, IDENTITY, Vector, parry, pose};
 use crate::measure::MeasureParams;
-use crate::params::{MassModel, Params, SolverParams};
-use crate::scenes::{Region, lattice_fill, random_fill};
+use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
+use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
 use crate::systems::Lift;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -58,6 +58,14 @@ pub struct Scenario {
     /// How and how often the pile is measured (each has a default).
     #[serde(default)]
     pub measure: MeasureParams,
+    /// Settling of the deposit before t = 0, with the walls fixed. Default: none, the
+    /// experiment starts from the grains as placed.
+    #[serde(default)]
+    pub settle: Option<SettleParams>,
+    /// The box grains must stay in; those that leave it are removed and counted. Default:
+    /// no bound.
+    #[serde(default)]
+    pub domain: Option<Domain>,
     /// The materials.
     #[serde(rename = "material")]
     pub materials: Vec<MaterialSpec>,
@@ -211,6 +219,21 @@ pub enum FillSpec {
         #[serde(default)]
         seed: Option<u64>,
     },
+    /// `count` grains dropped one by one into the enclosure of the conical-pile test, a
+    /// compact random deposit (see [`crate::scenes::deposit`]).
+    Deposit {
+        /// The centre of the enclosure's floor, on its axis (m).
+        base: Vector,
+        /// Width of the 2D box, or diameter of the 3D cylinder (m).
+        width: f64,
+        /// Number of grains.
+        count: usize,
+        /// Radii are uniform in `[radius[0], radius[1]]` (m).
+        radius: [f64; 2],
+        /// Seed of this fill. Default: the scenario's seed.
+        #[serde(default)]
+        seed: Option<u64>,
+    },
     /// Grains of one radius on a square (2D) or cubic (3D) lattice filling a box.
     Lattice {
         /// Lower corner of the box (m).
@@ -339,6 +362,17 @@ impl Scenario {
         if s.max_iter == 0 {
             return Err(self.error("solver.max_iter", "must be at least 1"));
         }
+        if let Some(settle) = &self.settle {
+            self.positive("settle.speed", settle.speed)?;
+            self.positive("settle.max_time", settle.max_time)?;
+        }
+        if let Some(domain) = &self.domain {
+            self.finite("domain.min", domain.min)?;
+            self.finite("domain.max", domain.max)?;
+            if (0..DIM).any(|d| domain.max[d] <= domain.min[d]) {
+                return Err(self.error("domain.max", "must be above `min` along every axis"));
+            }
+        }
         if self.mass_model == MassModel::Disc && DIM == 3 {
             return Err(self.error("mass_model", "`disc` is a 2D mass model"));
         }
@@ -349,6 +383,7 @@ impl Scenario {
             mass_model: self.mass_model,
             capillary: self.capillary()?,
             measure: self.measure()?,
+            domain: self.domain,
         })
     }
 
@@ -576,11 +611,7 @@ impl Scenario {
                 seed,
             } => {
                 let region = region(*min, *max)?;
-                self.positive(&format!("{key}.radius"), radius[0])?;
-                self.positive(&format!("{key}.radius"), radius[1])?;
-                if radius[1] < radius[0] {
-                    return Err(self.error(format!("{key}.radius"), "must be [smallest, largest]"));
-                }
+                self.radius_range(&key, radius)?;
                 let grains = random_fill(
                     region,
                     *count,
@@ -589,6 +620,41 @@ impl Scenario {
                     seed.unwrap_or(self.seed),
                 )
                 .map_err(|e| self.error(&key, e.to_string()))?;
+                Ok(grains
+                    .into_iter()
+                    .map(|(x, r)| (x, r, Vector::ZERO))
+                    .collect())
+            }
+            FillSpec::Deposit {
+                base,
+                width,
+                count,
+                radius,
+                seed,
+            } => {
+                let base = self.finite(&format!("{key}.base"), *base)?;
+                self.positive(&format!("{key}.width"), *width)?;
+                self.radius_range(&key, radius)?;
+                let enclosure = Enclosure {
+                    base,
+                    width: *width,
+                };
+                let grains = deposit(
+                    enclosure,
+                    *count,
+                    radius[0],
+                    radius[1],
+                    seed.unwrap_or(self.seed),
+                )
+                .ok_or_else(|| {
+                    self.error(
+                        format!("{key}.width"),
+                        format!(
+                            "{width} m is not wider than a grain of {} m",
+                            2.0 * radius[1]
+                        ),
+                    )
+                })?;
                 Ok(grains
                     .into_iter()
                     .map(|(x, r)| (x, r, Vector::ZERO))
@@ -614,6 +680,16 @@ impl Scenario {
                     .collect())
             }
         }
+    }
+
+    /// Checks a `[smallest, largest]` radius range.
+    fn radius_range(&self, key: &str, radius: &[f64; 2]) -> Result<(), ScenarioError> {
+        self.positive(&format!("{key}.radius"), radius[0])?;
+        self.positive(&format!("{key}.radius"), radius[1])?;
+        if radius[1] < radius[0] {
+            return Err(self.error(format!("{key}.radius"), "must be [smallest, largest]"));
+        }
+        Ok(())
     }
 
     /// Refuses a grain that overlaps a wall at start.

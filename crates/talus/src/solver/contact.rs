@@ -5,7 +5,7 @@ use crate::math::{Vector, spin};
 use rustc_hash::FxHashMap;
 
 /// Normal and tangential impulses of a contact (N s).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Impulse {
     /// Normal impulse, positive when pushing the bodies apart.
     pub r_n: f64,

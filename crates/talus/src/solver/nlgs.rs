@@ -24,8 +24,10 @@ pub enum Tolerance {
     /// The relative change of the impulses over a sweep is below this, in both the
     /// quadratic-mean and the max norm (`model.md` section 4, LMGC90's criterion).
     Impulse(f64),
-    /// Every contact's velocity correction over a sweep, times `dt`, is below `tol` metres:
-    /// no contact's end-of-step gap moved by more than `tol` (MigFlow's criterion).
+    /// Contacts are solved from a queue (MigFlow's NLGS): a contact whose update corrects
+    /// its relative velocity by more than `tol / dt`, i.e. moves its end-of-step gap by more
+    /// than `tol` metres, queues the other contacts of its two grains; the solve ends when
+    /// the queue is empty, so that work goes where the contacts still change.
     Displacement {
         /// Largest gap change (m).
         tol: f64,
@@ -37,13 +39,13 @@ pub enum Tolerance {
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveReport {
-    /// Sweeps done.
+    /// Sweeps done; for the queue, contact updates over the number of contacts, rounded up.
     pub iterations: u32,
     /// Relative quadratic change of the impulses over the last sweep.
     pub residual: f64,
     /// Relative max-norm change of the impulses over the last sweep.
     pub residual_max: f64,
-    /// Largest displacement correction (m) of a contact over the last sweep.
+    /// Largest displacement correction (m) of a contact in its last update.
     pub displacement: f64,
     /// Whether the residuals fell below the tolerance.
     pub converged: bool,
@@ -57,8 +59,8 @@ pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
     }
 }
 
-/// Sweeps `contacts` until the [`Tolerance`] is met or `max_iter` sweeps are done;
-/// `bodies.vel` ends as the end-of-step velocities.
+/// Solves `contacts` until the [`Tolerance`] is met or `max_iter` sweeps (or as many
+/// updates) are done; `bodies.vel` ends as the end-of-step velocities.
 pub fn solve(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
@@ -66,18 +68,30 @@ pub fn solve(
     max_iter: u32,
 ) -> SolveReport {
     apply_impulses(bodies, contacts);
+    match tolerance {
+        Tolerance::Impulse(tol) => sweep(bodies, contacts, tol, max_iter),
+        Tolerance::Displacement { tol, dt } => queue(bodies, contacts, tol, dt, max_iter),
+    }
+}
+
+/// Sweeps every contact in order until the impulses change by less than `tol` (relative, in
+/// both the quadratic-mean and the max norm).
+fn sweep(
+    bodies: &mut SolverBodies,
+    contacts: &mut [Contact],
+    tol: f64,
+    max_iter: u32,
+) -> SolveReport {
     let mut report = SolveReport::default();
     while report.iterations < max_iter {
         let (mut sum_dr2, mut sum_r2, mut max_dr2, mut max_r2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        let mut max_du2 = 0.0f64;
         for c in contacts.iter_mut() {
-            let (dr2, du2) = update(bodies, c);
+            let (dr2, _) = update(bodies, c);
             let r2 = c.impulse.r_n * c.impulse.r_n + c.impulse.r_t.length_squared();
             sum_dr2 += dr2;
             sum_r2 += r2;
             max_dr2 = max_dr2.max(dr2);
             max_r2 = max_r2.max(r2);
-            max_du2 = max_du2.max(du2);
         }
         report.iterations += 1;
         (report.residual, report.residual_max) = if sum_r2 > 0.0 {
@@ -85,18 +99,103 @@ pub fn solve(
         } else {
             (0.0, 0.0)
         };
-        report.converged = match tolerance {
-            Tolerance::Impulse(tol) => report.residual < tol && report.residual_max < tol,
-            Tolerance::Displacement { tol, dt } => {
-                report.displacement = dt * max_du2.sqrt();
-                report.displacement < tol
-            }
-        };
-        if report.converged {
+        if report.residual < tol && report.residual_max < tol {
+            report.converged = true;
             break;
         }
     }
     report
+}
+
+/// Solves contacts from a first-in first-out queue, all of them in order at first; an
+/// update that moves the contact's end-of-step gap by more than `tol` (m) queues the other
+/// contacts of its grains (walls are not moved by impulses, so their contacts are not).
+fn queue(
+    bodies: &mut SolverBodies,
+    contacts: &mut [Contact],
+    tol: f64,
+    dt: f64,
+    max_iter: u32,
+) -> SolveReport {
+    let m = contacts.len();
+    let neighbours = ContactsOfGrains::new(bodies.grains, contacts);
+    let mut queued = vec![true; m];
+    let mut last_du2 = vec![0.0f64; m];
+    let mut queue: std::collections::VecDeque<u32> = (0..m as u32).collect();
+    let budget = u64::from(max_iter) * m as u64;
+    let mut updates = 0u64;
+    let tol2 = (tol / dt).powi(2);
+    while let Some(k) = queue.pop_front() {
+        if updates == budget {
+            queue.push_front(k);
+            break;
+        }
+        updates += 1;
+        let k = k as usize;
+        queued[k] = false;
+        let (_, du2) = update(bodies, &mut contacts[k]);
+        last_du2[k] = du2;
+        if du2 > tol2 {
+            let c = &contacts[k];
+            for &other in neighbours.of(c.i).iter().chain(neighbours.of(c.j)) {
+                let o = other as usize;
+                if o != k && !queued[o] {
+                    queued[o] = true;
+                    queue.push_back(other);
+                }
+            }
+        }
+    }
+    let max_du2 = last_du2.iter().copied().fold(0.0, f64::max);
+    SolveReport {
+        iterations: updates.div_ceil(m.max(1) as u64) as u32,
+        residual: 0.0,
+        residual_max: 0.0,
+        displacement: dt * max_du2.sqrt(),
+        converged: queue.is_empty(),
+    }
+}
+
+/// The contacts of every grain, in compressed rows.
+struct ContactsOfGrains {
+    start: Vec<u32>,
+    contacts: Vec<u32>,
+}
+
+impl ContactsOfGrains {
+    fn new(grains: usize, contacts: &[Contact]) -> Self {
+        let mut start = vec![0u32; grains + 1];
+        let grain_ends = |c: &Contact| [c.i, c.j].into_iter().filter(|&b| (b as usize) < grains);
+        for c in contacts {
+            for b in grain_ends(c) {
+                start[b as usize + 1] += 1;
+            }
+        }
+        for b in 0..grains {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut list = vec![0u32; start[grains] as usize];
+        for (k, c) in contacts.iter().enumerate() {
+            for b in grain_ends(c) {
+                list[fill[b as usize] as usize] = k as u32;
+                fill[b as usize] += 1;
+            }
+        }
+        ContactsOfGrains {
+            start,
+            contacts: list,
+        }
+    }
+
+    /// The contacts of body `b`: none for a wall.
+    fn of(&self, b: u32) -> &[u32] {
+        let b = b as usize;
+        if b + 1 >= self.start.len() {
+            return &[];
+        }
+        &self.contacts[self.start[b] as usize..self.start[b + 1] as usize]
+    }
 }
 
 /// The local Signorini–Coulomb update of one contact; returns the squared changes of the

@@ -12,7 +12,7 @@ const FORCE_THRESHOLD: f64 = 1e-3;
 /// Records the grains' kinetic energy (translation and rotation) every step, and every
 /// `params.measure.interval` the whole set of [`Observables`] (angles, geometry, packing,
 /// coordination, fabric, forces) from the positions at the end of the step and the contacts
-/// of its solve.
+/// of its solve (not while the deposit settles).
 pub fn measure(world: &mut World, res: &mut Resources) {
     res.stats.kinetic_energy = world
         .query::<(&Grain, &Velocity, &AngularVelocity)>()
@@ -22,7 +22,7 @@ pub fn measure(world: &mut World, res: &mut Resources) {
     let every = (res.params.measure.interval / res.params.dt)
         .round()
         .max(1.0) as u64;
-    if res.clock.step.is_multiple_of(every) {
+    if res.clock.step.is_multiple_of(every) && !res.settling {
         res.observables = observables(world, res);
     }
 }

@@ -15,11 +15,14 @@ pub struct Lift {
     pub start: f64,
 }
 
-/// Sets the velocity of lifted walls for this step and despawns those that have cleared the
+/// Sets the velocity of lifted walls for this step (none while the deposit settles) and despawns those that have cleared the
 /// grains. The walls' positions are integrated with the grains' by `nscd_solve`.
 pub fn wall_lift(world: &mut World, res: &mut Resources) {
     let Resources {
-        clock, commands, ..
+        clock,
+        commands,
+        settling,
+        ..
     } = res;
     let mut lifted =
         world.query::<(Entity, &Lift, &Wall, &Position, &Orientation, &mut Velocity)>();
@@ -33,7 +36,7 @@ pub fn wall_lift(world: &mut World, res: &mut Resources) {
         .map(|(g, p)| height(p.0) + g.radius)
         .fold(f64::NEG_INFINITY, f64::max);
     for (entity, lift, wall, position, orientation, velocity) in lifted {
-        velocity.0 = if clock.time >= lift.start {
+        velocity.0 = if clock.time >= lift.start && !*settling {
             lift.velocity
         } else {
             Vector::ZERO

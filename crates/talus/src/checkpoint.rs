@@ -1,0 +1,308 @@
+//! Checkpoints: the whole state of a run in a compact binary file, so that a run resumed
+//! from one ends bit-identical to a run never interrupted. Walls keep their shapes from the
+//! scenario; everything that changes during a run is here, down to the warm-start impulses.
+
+use crate::app::App;
+use crate::components::{
+    AngularVelocity, BodyId, Bridge, Grain, Orientation, Origin, Position, RotationLocked,
+    Velocity, Wall, Wet,
+};
+use crate::math::{AngVector, DIM, Rotation, Vector};
+use crate::measure::Observables;
+use crate::resources::Clock;
+use crate::solver::Impulse;
+use hecs::Entity;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A grain as it moves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct GrainState {
+    id: u32,
+    grain: (f64, f64, f64, crate::MaterialId),
+    position: Vector,
+    origin: Vector,
+    orientation: Rotation,
+    velocity: Vector,
+    angular_velocity: AngVector,
+    wet: bool,
+    locked: bool,
+}
+
+/// A wall's motion (its shape and lift come from the scenario).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct WallState {
+    id: u32,
+    position: Vector,
+    orientation: Rotation,
+    velocity: Vector,
+    angular_velocity: AngVector,
+}
+
+/// A capillary bridge.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct BridgeState {
+    ids: [u32; 2],
+    volume: f64,
+    d_rupture: f64,
+    formed_at: f64,
+}
+
+/// What a run adds up as it goes, kept so that a resumed run reports the same summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunTotals {
+    /// Grains at t = 0.
+    pub grains: usize,
+    /// Smallest radius at t = 0 (m).
+    pub r_min: f64,
+    /// How the deposit settled.
+    pub settle: Option<crate::output::SettleSummary>,
+    /// NLGS sweeps over all steps.
+    pub iterations: u64,
+    /// Largest overlap so far (m).
+    pub worst_overlap: f64,
+    /// Wall-clock time so far (s).
+    pub wall_s: f64,
+}
+
+/// The state of a run at the end of a step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    dim: usize,
+    time: f64,
+    step: u64,
+    next_id: u32,
+    grains_lost: u64,
+    unconverged_steps: u64,
+    kinetic_energy: f64,
+    grains: Vec<GrainState>,
+    walls: Vec<WallState>,
+    bridges: Vec<BridgeState>,
+    warm_start: Vec<(u64, Impulse)>,
+    observables: Observables,
+    /// The run's running totals.
+    pub totals: RunTotals,
+}
+
+/// Why a checkpoint could not be read or used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not a checkpoint of this build.
+    #[error("{}: not a talus {DIM}D checkpoint ({reason})", path.display())]
+    Format {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl Checkpoint {
+    /// The state of `app` now, with the run's totals.
+    pub fn capture(app: &App, totals: RunTotals) -> Checkpoint {
+        let world = &app.world;
+        let res = &app.resources;
+        let mut grains: Vec<GrainState> = world
+            .query::<(
+                &BodyId,
+                &Grain,
+                &Position,
+                &Origin,
+                &Orientation,
+                &Velocity,
+                &AngularVelocity,
+                Option<&Wet>,
+                Option<&RotationLocked>,
+            )>()
+            .iter()
+            .map(|(id, g, x, o, q, v, w, wet, locked)| GrainState {
+                id: id.0,
+                grain: (g.radius, g.mass, g.inertia, g.material),
+                position: x.0,
+                origin: o.0,
+                orientation: q.0,
+                velocity: v.0,
+                angular_velocity: w.0,
+                wet: wet.is_some(),
+                locked: locked.is_some(),
+            })
+            .collect();
+        grains.sort_by_key(|g| g.id);
+        let mut walls: Vec<WallState> = world
+            .query::<(
+                &BodyId,
+                &Wall,
+                &Position,
+                &Orientation,
+                &Velocity,
+                &AngularVelocity,
+            )>()
+            .iter()
+            .map(|(id, _, x, q, v, w)| WallState {
+                id: id.0,
+                position: x.0,
+                orientation: q.0,
+                velocity: v.0,
+                angular_velocity: w.0,
+            })
+            .collect();
+        walls.sort_by_key(|w| w.id);
+        let mut bridges: Vec<BridgeState> = world
+            .query::<&Bridge>()
+            .iter()
+            .map(|b| BridgeState {
+                ids: b.ids.map(|id| id.0),
+                volume: b.volume,
+                d_rupture: b.d_rupture,
+                formed_at: b.formed_at,
+            })
+            .collect();
+        bridges.sort_by_key(|b| b.ids);
+        let mut warm_start: Vec<(u64, Impulse)> =
+            res.warm_start.iter().map(|(&k, &r)| (k, r)).collect();
+        warm_start.sort_by_key(|w| w.0);
+        Checkpoint {
+            dim: DIM,
+            time: res.clock.time,
+            step: res.clock.step,
+            next_id: res.next_id,
+            grains_lost: res.grains_lost,
+            unconverged_steps: res.unconverged_steps,
+            kinetic_energy: res.stats.kinetic_energy,
+            grains,
+            walls,
+            bridges,
+            warm_start,
+            observables: res.observables.clone(),
+            totals,
+        }
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Puts this state into `app`, freshly built from the same scenario: its grains and
+    /// bridges are replaced, its walls moved (and removed where they were lifted away).
+    pub fn restore(&self, app: &mut App) {
+        let world = &mut app.world;
+        let stale: Vec<Entity> = world
+            .query::<(Entity, hecs::Or<&Grain, &Bridge>)>()
+            .iter()
+            .map(|(e, _)| e)
+            .collect();
+        let walls: Vec<(Entity, u32)> = world
+            .query::<(Entity, &BodyId, &Wall)>()
+            .iter()
+            .map(|(e, id, _)| (e, id.0))
+            .collect();
+        for e in stale {
+            world.despawn(e).expect("listed just now");
+        }
+        for (entity, id) in walls {
+            match self.walls.iter().find(|w| w.id == id) {
+                Some(w) => {
+                    let (x, q, v, a) = world
+                        .query_one_mut::<(
+                            &mut Position,
+                            &mut Orientation,
+                            &mut Velocity,
+                            &mut AngularVelocity,
+                        )>(entity)
+                        .expect("a wall has a pose and velocities");
+                    (x.0, q.0, v.0, a.0) =
+                        (w.position, w.orientation, w.velocity, w.angular_velocity);
+                }
+                None => world.despawn(entity).expect("listed just now"),
+            }
+        }
+        let mut entities = rustc_hash::FxHashMap::default();
+        for g in &self.grains {
+            let (radius, mass, inertia, material) = g.grain;
+            let e = world.spawn((
+                BodyId(g.id),
+                Grain {
+                    radius,
+                    mass,
+                    inertia,
+                    material,
+                },
+                Position(g.position),
+                Origin(g.origin),
+                Orientation(g.orientation),
+                Velocity(g.velocity),
+                AngularVelocity(g.angular_velocity),
+            ));
+            if g.wet {
+                world.insert_one(e, Wet).expect("just spawned");
+            }
+            if g.locked {
+                world.insert_one(e, RotationLocked).expect("just spawned");
+            }
+            entities.insert(g.id, e);
+        }
+        let wall_entities: Vec<(u32, Entity)> = world
+            .query::<(Entity, &BodyId, &Wall)>()
+            .iter()
+            .map(|(e, id, _)| (id.0, e))
+            .collect();
+        entities.extend(wall_entities);
+        for b in &self.bridges {
+            world.spawn((Bridge {
+                a: entities[&b.ids[0]],
+                b: entities[&b.ids[1]],
+                ids: b.ids.map(BodyId),
+                volume: b.volume,
+                d_rupture: b.d_rupture,
+                formed_at: b.formed_at,
+            },));
+        }
+        let res = &mut app.resources;
+        res.clock = Clock {
+            time: self.time,
+            step: self.step,
+        };
+        res.next_id = self.next_id;
+        res.grains_lost = self.grains_lost;
+        res.unconverged_steps = self.unconverged_steps;
+        res.stats.kinetic_energy = self.kinetic_energy;
+        res.warm_start = self.warm_start.iter().copied().collect();
+        res.observables = self.observables.clone();
+    }
+
+    /// Writes the checkpoint to `path` through a temporary file and a rename.
+    pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
+        let bytes = postcard::to_stdvec(self).expect("a checkpoint is plain data");
+        crate::output::write_atomic(path, &bytes).map_err(|source| CheckpointError::Io {
+            path: path.to_owned(),
+            source,
+        })
+    }
+
+    /// Reads the checkpoint at `path`.
+    pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let format = |reason: String| CheckpointError::Format {
+            path: path.to_owned(),
+            reason,
+        };
+        let checkpoint: Checkpoint =
+            postcard::from_bytes(&bytes).map_err(|e| format(e.to_string()))?;
+        if checkpoint.dim != DIM {
+            return Err(format(format!("it is {}D", checkpoint.dim)));
+        }
+        Ok(checkpoint)
+    }
+}
