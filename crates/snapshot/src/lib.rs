@@ -3,6 +3,8 @@
 //! files alike.
 #![warn(missing_docs)]
 
+use std::collections::HashMap;
+
 use serde::{Deserialize, Serialize};
 
 /// A grain's state.
@@ -18,6 +20,8 @@ pub struct GrainState {
     pub angular_velocity: [f64; 3],
     /// Radius (m).
     pub radius: f64,
+    /// Mass (kg): the measurements' force threshold is a fraction of the lightest weight.
+    pub mass: f64,
     /// Where it was at the start of the experiment (m).
     pub origin: [f64; 3],
     /// Whether it is wet.
@@ -69,4 +73,21 @@ pub struct Snapshot {
     pub contacts: Vec<ContactState>,
     /// The capillary bridges, as pairs of body ids.
     pub bridges: Vec<[u32; 2]>,
+}
+
+impl Snapshot {
+    /// The number of contacts between grains (walls left out) that each grain, in the order of
+    /// [`Snapshot::grains`], has in [`Snapshot::contacts`]: its force-carrying contacts.
+    pub fn coordination(&self) -> Vec<u32> {
+        let index: HashMap<u32, usize> = (0..).zip(&self.grains).map(|(k, g)| (g.id, k)).collect();
+        let mut z = vec![0; self.grains.len()];
+        for c in self.contacts.iter().filter(|c| !c.wall) {
+            for id in [c.i, c.j] {
+                if let Some(&k) = index.get(&id) {
+                    z[k] += 1;
+                }
+            }
+        }
+        z
+    }
 }

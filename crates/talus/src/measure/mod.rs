@@ -35,6 +35,23 @@ pub use pile::{
 
 use crate::math::{UP, Vector, height};
 
+/// A contact carries force above this fraction of the lightest grain's weight.
+const FORCE_FRACTION: f64 = 1e-3;
+
+/// The normal force (N) above which a contact is force-carrying: a thousandth of the weight of
+/// the lightest of the grains of `masses` (kg) under a gravity of magnitude `gravity` (m/s^2).
+pub fn force_threshold(masses: impl IntoIterator<Item = f64>, gravity: f64) -> f64 {
+    let lightest = masses.into_iter().fold(f64::INFINITY, f64::min);
+    FORCE_FRACTION * lightest * gravity
+}
+
+/// The bridge between grains `i` and `j` as [`observe`] takes it, with the unit normal between
+/// their centres in `positions`.
+pub fn bridge_sample(positions: &[Vector], i: u32, j: u32) -> (u32, u32, Vector) {
+    let normal = (positions[j as usize] - positions[i as usize]).normalize_or_zero();
+    (i, j, normal)
+}
+
 /// The index that stands for a wall in [`ContactSample::j`] (and in a bridge's second grain).
 pub const WALL: u32 = u32::MAX;
 

@@ -2,12 +2,9 @@
 
 use crate::components::{AngularVelocity, Bridge, Grain, Position, Velocity};
 use crate::math::{Vector, ang_norm2};
-use crate::measure::{ContactSample, Observables, WALL, observe};
+use crate::measure::{ContactSample, Observables, WALL, bridge_sample, force_threshold, observe};
 use crate::resources::Resources;
 use hecs::World;
-
-/// A contact carries force above this fraction of the lightest grain's weight.
-const FORCE_THRESHOLD: f64 = 1e-3;
 
 /// Records the grains' kinetic energy (translation and rotation) every step, and every
 /// `params.measure.interval` the whole set of [`Observables`] (angles, geometry, packing,
@@ -22,7 +19,9 @@ pub fn measure(world: &mut World, res: &mut Resources) {
     let every = (res.params.measure.interval / res.params.dt)
         .round()
         .max(1.0) as u64;
-    if res.clock.step.is_multiple_of(every) {
+    // The clock counts this step once it is done: measure the state it ends at, the state of
+    // the output row and snapshot taken at that count.
+    if (res.clock.step + 1).is_multiple_of(every) {
         res.observables = observables(world, res);
     }
 }
@@ -64,14 +63,14 @@ pub fn observables(world: &World, res: &Resources) -> Observables {
         .iter()
         .filter_map(|b| {
             let (i, j) = (index(b.ids[0].0)?, index(b.ids[1].0)?);
-            let normal = (positions[j as usize] - positions[i as usize]).normalize_or_zero();
-            Some((i, j, normal))
+            Some(bridge_sample(&positions, i, j))
         })
         .collect();
-    let lightest = bodies.inv_mass[..grains]
+    // The grains' own masses, as a snapshot stores them, so that its measurement is the same.
+    let masses = bodies.entity[..grains]
         .iter()
-        .fold(f64::INFINITY, |m, &im| m.min(1.0 / im));
-    let threshold = FORCE_THRESHOLD * lightest * res.params.gravity.length();
+        .map(|&e| world.get::<&Grain>(e).map_or(f64::NAN, |g| g.mass));
+    let threshold = force_threshold(masses, res.params.gravity.length());
     observe(
         &positions,
         radii,
