@@ -2,14 +2,14 @@
 //! `figure-final.png` (the final pile with its fitted slopes and angles) and `plots/*.png` (the
 //! columns of `series.csv` against time).
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use talus_render::Renderer;
 use talus_snapshot::Snapshot;
 
 use crate::frames::{self, FrameStyle, Framing, Slope};
+use crate::measure::Scenario;
 use crate::store::{self, Stored};
 
 /// The evolution figure's file in a run folder.
@@ -73,58 +73,42 @@ pub fn evolution(
 }
 
 /// Writes the final pile, `last`, to `path` with its fitted slopes drawn and its left and
-/// right angles of repose written on it.
+/// right angles of repose written on it, measured as the run of `scenario` measures them.
 pub fn final_pile(
     renderer: &mut Renderer,
     framing: &Framing,
     style: &FrameStyle,
+    scenario: &Scenario,
     last: &Snapshot,
     path: &Path,
 ) -> Result<()> {
     let mut frame = frames::frame(last, framing, style);
-    let (left, right) = fitted_slopes(last);
+    let (left, right) = fitted_slopes(last, scenario)?;
     frames::draw_slopes(&mut frame, framing, left, right);
     talus_render::save_png(&renderer.render(&frame)?, path)?;
     Ok(())
 }
 
-/// The measurement of the fitted slopes in the engine of the snapshot's dimension.
+/// The fitted slopes of a snapshot measured in the engine of its dimension.
 macro_rules! slopes_in {
-    ($engine:ident, $snapshot:expr) => {{
-        use $engine::measure::{self, ContactSample, MeasureParams, WALL};
-        use $engine::{DIM, Vector, math::to_xyz};
-        let s: &Snapshot = $snapshot;
-        let vector = |p: &[f64; 3]| Vector::from_slice(&p[..DIM]);
-        let positions: Vec<Vector> = s.grains.iter().map(|g| vector(&g.position)).collect();
-        let radii: Vec<f64> = s.grains.iter().map(|g| g.radius).collect();
-        let index: HashMap<u32, u32> = (0..).zip(&s.grains).map(|(k, g)| (g.id, k)).collect();
-        let contacts: Vec<ContactSample> = s
-            .contacts
-            .iter()
-            .filter_map(|c| {
-                // A grain–wall contact has the wall first; the measurements want it second.
-                let (i, j) = if c.wall {
-                    (*index.get(&c.j)?, WALL)
-                } else {
-                    (*index.get(&c.i)?, *index.get(&c.j)?)
-                };
-                Some(ContactSample {
-                    i,
-                    j,
-                    normal: vector(&c.normal),
-                    normal_force: c.normal_force,
-                })
-            })
-            .collect();
-        let d_max = 2.0 * radii.iter().copied().fold(0.0, f64::max);
-        let pile = measure::pile_grains(&positions, &contacts, force_threshold(s), d_max);
+    ($engine:ident, $scenario:expr, $snapshot:expr) => {{
+        use $engine::math::to_xyz;
+        use $engine::{Vector, measure};
+        let params = $scenario.params()?;
+        let input = $engine::snapshot::MeasureInput::new($snapshot, params.gravity.length());
+        let pile = measure::pile_grains(
+            &input.positions,
+            &input.contacts,
+            input.threshold,
+            input.d_max,
+        );
         let angles = measure::repose_angles(
-            &positions,
-            &radii,
+            &input.positions,
+            &input.radii,
             &pile,
-            d_max,
-            MeasureParams::default().axis_half_width,
-            measure::DEFAULT_SECTORS,
+            input.d_max,
+            params.measure.axis_half_width,
+            params.measure.sectors,
         );
         let slope = |line: Option<[Vector; 2]>, angle: Option<f64>| {
             Some(Slope {
@@ -132,37 +116,31 @@ macro_rules! slopes_in {
                 angle_deg: angle?,
             })
         };
-        angles.map_or((None, None), |a| {
+        Ok(angles.map_or((None, None), |a| {
             (
                 slope(a.left_line, a.left_fit_deg),
                 slope(a.right_line, a.right_fit_deg),
             )
-        })
+        }))
     }};
 }
 
-/// The force (N) above which the engine's measurement counts a contact as force-carrying: a
-/// thousandth of the lightest grain's weight. The snapshot carries neither densities nor
-/// gravity, so the weight is that of a quartz sphere (2650 kg/m^3) under standard gravity:
-/// exact for the paper's sand, and for any other far below the forces that hold a pile.
-fn force_threshold(snapshot: &Snapshot) -> f64 {
-    const QUARTZ: f64 = 2650.0;
-    let r = snapshot
-        .grains
-        .iter()
-        .map(|g| g.radius)
-        .fold(f64::INFINITY, f64::min);
-    1e-3 * QUARTZ * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * frames::G
-}
-
-/// The left and right slopes of the pile in `snapshot`, fitted to its free surface as the
-/// engine's measurements do (the same pile, bins of the largest diameter, and the default
-/// half-width of the band where the top is looked for).
-pub fn fitted_slopes(snapshot: &Snapshot) -> (Option<Slope>, Option<Slope>) {
-    if snapshot.dim == 3 {
-        slopes_in!(talus3d, snapshot)
-    } else {
-        slopes_in!(talus2d, snapshot)
+/// The left and right slopes of the pile in `snapshot`, fitted to its free surface exactly as
+/// the run of `scenario` measured them (`angle_left_fit_deg`, `angle_right_fit_deg`).
+pub fn fitted_slopes(
+    snapshot: &Snapshot,
+    scenario: &Scenario,
+) -> Result<(Option<Slope>, Option<Slope>)> {
+    if snapshot.dim != scenario.dim() {
+        bail!(
+            "a {}D snapshot for a {}D scenario",
+            snapshot.dim,
+            scenario.dim()
+        );
+    }
+    match scenario {
+        Scenario::Two(s) => slopes_in!(talus2d, s, snapshot),
+        Scenario::Three(s) => slopes_in!(talus3d, s, snapshot),
     }
 }
 

@@ -61,7 +61,7 @@ impl Default for FrameStyle {
 
 /// Standard gravity (m/s^2): the snapshot does not carry the scenario's, and the speed scale
 /// only needs its order of magnitude.
-pub(crate) const G: f64 = 9.81;
+const G: f64 = 9.81;
 /// The angle of the heap the framing makes room for (degrees): well below the usual angles of
 /// repose, so that the feet of a real pile stay inside.
 const HEAP_ANGLE_DEG: f64 = 15.0;
@@ -368,14 +368,7 @@ impl Paint {
                 }
             }
             ColorMode::Coordination => {
-                let mut z = vec![0u32; grains.len()];
-                for c in snapshot.contacts.iter().filter(|c| !c.wall) {
-                    for id in [c.i, c.j] {
-                        if let Some(&k) = index.get(&id) {
-                            z[k] += 1;
-                        }
-                    }
-                }
+                let z = snapshot.coordination();
                 // The most equal neighbours a grain can touch.
                 let kissing = if snapshot.dim == 3 { 12 } else { 6 };
                 Paint {

@@ -3,13 +3,17 @@
 //! `talus run` stores a snapshot of the state at every output interval and renders it as a
 //! frame; `talus render` draws the frames again from the stored snapshots, in another colour
 //! mode, size or view, without simulating again. Both end with the figures, the plots and the
-//! movie ([`run_scenario`], [`render_run`]).
+//! movie ([`run_scenario`], [`render_run`]). `talus run` also writes VTK files for ParaView
+//! ([`vtk`]) and keeps the scenario, from which `talus measure` measures the snapshots again
+//! ([`measure::measure_run`]).
 #![warn(missing_docs)]
 
 pub mod figures;
 pub mod frames;
+pub mod measure;
 mod movie;
 pub mod store;
+pub mod vtk;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -21,6 +25,7 @@ use talus_render::{RenderError, Renderer};
 use talus_snapshot::Snapshot;
 
 use frames::{ColorMode, FrameStyle, Framing, View};
+use measure::Scenario;
 use store::Stored;
 
 /// The scenario `talus` runs when given no command: the quick 2D dry pile.
@@ -41,8 +46,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario file: writes series.csv, summary.json, snapshots, frames, figures,
-    /// plots and (with ffmpeg) movie.mp4 into the run folder.
+    /// Run a scenario file: writes scenario.toml, series.csv, summary.json, snapshots, VTK
+    /// files, frames, figures, plots and (with ffmpeg) movie.mp4 into the run folder.
     Run {
         /// The scenario (TOML).
         scenario: PathBuf,
@@ -62,6 +67,12 @@ enum Command {
         rundir: PathBuf,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// Measure a run folder's snapshots again with its scenario.toml, without simulating:
+    /// writes measure.csv (a row per snapshot) and measure.json (the last one).
+    Measure {
+        /// The run folder (written by `talus run`).
+        rundir: PathBuf,
     },
 }
 
@@ -190,6 +201,16 @@ pub fn main() -> Result<()> {
             report(&rundir, &outputs);
             Ok(())
         }
+        Some(Command::Measure { rundir }) => {
+            let measured = measure::measure_run(&rundir)?;
+            println!(
+                "{} snapshots measured: {}, {}",
+                measured.rows,
+                measured.csv.display(),
+                measured.json.display()
+            );
+            Ok(())
+        }
     }
 }
 
@@ -201,9 +222,9 @@ fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -
     Ok(())
 }
 
-/// Runs the scenario `text` (read from `path`) into the run folder `out`: `series.csv`,
-/// `summary.json`, a snapshot and a frame per output interval, then the figures, the plots and
-/// the movie. Without a renderer it warns once and writes everything but the images.
+/// Runs the scenario `text` (read from `path`) into the run folder `out`: its copy
+/// `scenario.toml`, `series.csv`, `summary.json`, a snapshot, its VTK files and a frame per
+/// output interval, then the figures, the plots and the movie. Without a renderer it warns once and writes everything but the images.
 pub fn run_scenario(
     path: &Path,
     text: &str,
@@ -222,11 +243,7 @@ pub fn run_scenario_with(
     renderer: Result<Renderer, RenderError>,
 ) -> Result<Outputs> {
     // Parsed before anything is written, so that a bad file leaves the run folder alone.
-    let scenario = match dim_of(path, text)? {
-        2 => Scenario::Two(talus2d::scenario::Scenario::parse(text, path)?),
-        3 => Scenario::Three(talus3d::scenario::Scenario::parse(text, path)?),
-        d => bail!("{}: dim: must be 2 or 3, not {d}", path.display()),
-    };
+    let scenario = Scenario::parse(path, text)?;
     let renderer = match renderer {
         Ok(renderer) => Some(renderer),
         Err(e) => {
@@ -236,7 +253,10 @@ pub fn run_scenario_with(
     };
     store::clear_snapshots(out)?;
     clear_images(out)?;
-    let mut recorder = Recorder::new(out, options.style, renderer)?;
+    vtk::prepare(out)?;
+    let mut recorder = Recorder::new(out, options.style, renderer, scenario.clone())?;
+    // Kept first, so that a killed run's snapshots can still be measured.
+    store::write_atomic(&out.join(measure::SCENARIO), text.as_bytes())?;
     let bar = progress_bar(
         1000,
         "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
@@ -251,13 +271,13 @@ pub fn run_scenario_with(
         ));
         recorder.record(snapshot);
     };
-    let summary = match scenario {
+    let summary = match &scenario {
         Scenario::Two(scenario) => {
-            let s = talus2d::output::run(&scenario, out, |s, x| on_output(s.into(), x))?;
+            let s = talus2d::output::run(scenario, out, |s, x| on_output(s.into(), x))?;
             (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
         }
         Scenario::Three(scenario) => {
-            let s = talus3d::output::run(&scenario, out, |s, x| on_output(s.into(), x))?;
+            let s = talus3d::output::run(scenario, out, |s, x| on_output(s.into(), x))?;
             (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
         }
     };
@@ -275,9 +295,10 @@ pub fn run_scenario_with(
 /// plots and movie. Fails when there is no renderer (the error names what to install).
 pub fn render_run(rundir: &Path, options: &RenderOptions) -> Result<Outputs> {
     let snapshots = store::list(rundir)?;
+    let scenario = Scenario::of_run(rundir)?;
     let renderer = Renderer::new().context("cannot render")?;
     clear_images(rundir)?;
-    let mut recorder = Recorder::new(rundir, options.style, Some(renderer))?;
+    let mut recorder = Recorder::new(rundir, options.style, Some(renderer), scenario)?;
     let bar = progress_bar(
         snapshots.len() as u64,
         "{spinner} {wide_bar} {pos}/{len} frames",
@@ -294,6 +315,8 @@ pub fn render_run(rundir: &Path, options: &RenderOptions) -> Result<Outputs> {
 /// Stores and draws a run's snapshots as they come, then makes its figures.
 struct Recorder {
     rundir: PathBuf,
+    /// How the final figure measures the pile.
+    scenario: Scenario,
     style: FrameStyle,
     renderer: Option<Renderer>,
     /// Fixed by the first snapshot.
@@ -306,7 +329,12 @@ struct Recorder {
 }
 
 impl Recorder {
-    fn new(rundir: &Path, style: FrameStyle, renderer: Option<Renderer>) -> Result<Recorder> {
+    fn new(
+        rundir: &Path,
+        style: FrameStyle,
+        renderer: Option<Renderer>,
+        scenario: Scenario,
+    ) -> Result<Recorder> {
         let mut dirs = vec![store::SNAPSHOTS];
         if renderer.is_some() {
             dirs.push(store::FRAMES);
@@ -318,6 +346,7 @@ impl Recorder {
         }
         Ok(Recorder {
             rundir: rundir.to_owned(),
+            scenario,
             style,
             renderer,
             framing: None,
@@ -328,15 +357,16 @@ impl Recorder {
         })
     }
 
-    /// Stores `snapshot` as the next one and draws it; a failure is kept for
-    /// [`Recorder::finish`] and ends the recording.
+    /// Stores `snapshot` as the next one, draws it and writes its VTK files; a failure is kept
+    /// for [`Recorder::finish`] and ends the recording.
     fn record(&mut self, snapshot: &Snapshot) {
         if self.error.is_some() {
             return;
         }
         let index = self.stored.len() as u32;
         let result = store::write(&self.rundir, index, snapshot)
-            .and_then(|path| self.draw(index, path, snapshot));
+            .and_then(|path| self.draw(index, path, snapshot))
+            .and_then(|()| vtk::write(&self.rundir, &self.stored, snapshot));
         if let Err(e) = result {
             self.error = Some(e);
         }
@@ -397,7 +427,7 @@ impl Recorder {
         }
         let last = store::read(&last.path)?;
         let final_pile = dir.join(figures::FINAL);
-        figures::final_pile(renderer, framing, style, &last, &final_pile)?;
+        figures::final_pile(renderer, framing, style, &self.scenario, &last, &final_pile)?;
         outputs.figures.push(final_pile);
         outputs.movie = movie::encode(dir);
         Ok(outputs)
@@ -437,12 +467,6 @@ fn progress_bar(length: u64, template: &str) -> ProgressBar {
     bar
 }
 
-/// A scenario of either dimension.
-enum Scenario {
-    Two(talus2d::scenario::Scenario),
-    Three(talus3d::scenario::Scenario),
-}
-
 /// The progress of a run, whichever the dimension.
 struct RunStatus {
     time: f64,
@@ -467,18 +491,6 @@ impl From<talus3d::output::RunStatus> for RunStatus {
             duration: s.duration,
             steps: s.steps,
         }
-    }
-}
-
-/// The `dim` key of a scenario, read before choosing the 2D or the 3D build.
-fn dim_of(path: &Path, text: &str) -> Result<i64> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
-    match table.get("dim") {
-        Some(toml::Value::Integer(d)) => Ok(*d),
-        Some(other) => bail!("{}: dim: must be 2 or 3, not {other}", path.display()),
-        None => bail!("{}: dim: missing key (2 or 3)", path.display()),
     }
 }
 

@@ -39,9 +39,14 @@ pub fn frame_path(rundir: &Path, index: u32) -> PathBuf {
 pub fn write(rundir: &Path, index: u32, snapshot: &Snapshot) -> Result<PathBuf> {
     let path = snapshot_path(rundir, index);
     let json = serde_json::to_vec(snapshot).context("cannot encode a snapshot")?;
-    talus2d::output::write_atomic(&path, &json)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    write_atomic(&path, &json)?;
     Ok(path)
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, naming the file on failure.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    talus2d::output::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Reads a snapshot file.
@@ -71,19 +76,23 @@ pub fn list(rundir: &Path) -> Result<Vec<(u32, PathBuf)>> {
 /// Removes the snapshots of an earlier run in `rundir`, so that a new run never mixes with
 /// them.
 pub fn clear_snapshots(rundir: &Path) -> Result<()> {
-    let snapshots = numbered(&rundir.join(SNAPSHOTS), "snapshot_", ".json")?;
-    snapshots.iter().try_for_each(|(_, path)| remove(path))
+    clear_numbered(&rundir.join(SNAPSHOTS), "snapshot_", ".json")
 }
 
 /// Removes the frames in `rundir` and the files `names`, where they exist.
 pub fn clear_images(rundir: &Path, names: &[&str]) -> Result<()> {
-    let frames = numbered(&rundir.join(FRAMES), "frame_", ".png")?;
-    frames.iter().try_for_each(|(_, path)| remove(path))?;
+    clear_numbered(&rundir.join(FRAMES), "frame_", ".png")?;
     names.iter().try_for_each(|name| remove(&rundir.join(name)))
 }
 
+/// Removes the files `{prefix}NNNNN{suffix}` of `dir`, where they exist.
+pub(crate) fn clear_numbered(dir: &Path, prefix: &str, suffix: &str) -> Result<()> {
+    let files = numbered(dir, prefix, suffix)?;
+    files.iter().try_for_each(|(_, path)| remove(path))
+}
+
 /// Removes a file; one that is not there is no error.
-fn remove(path: &Path) -> Result<()> {
+pub(crate) fn remove(path: &Path) -> Result<()> {
     match std::fs::remove_file(path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             Err(e).with_context(|| format!("cannot remove {}", path.display()))

@@ -1,96 +1,16 @@
 //! `talus run` writes snapshots, frames, figures and plots; `talus render` draws them again from
 //! the snapshots; without a renderer the run still writes its data. Tiny scenarios, small frames.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
+use common::{HEAP_2D, PILE_2D, PILE_3D, setup};
 use talus_cli::figures;
 use talus_cli::frames::{ColorMode, FrameStyle, View};
 use talus_cli::{Outputs, RenderOptions, render_run, run_scenario, run_scenario_with};
 use talus_render::RenderError;
 use talus_render::figure::evolution_size;
-
-/// A box of 30 grains on a floor, lifted at once: 6 outputs over 0.05 s.
-const PILE_2D: &str = r#"
-dim = 2
-duration = 0.05
-dt = 2e-4
-output_interval = 0.01
-default_friction = 0.4
-
-[[material]]
-name = "sand"
-density = 2650.0
-
-[[wall]]
-material = "sand"
-shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }
-
-[[wall]]
-material = "sand"
-shape = { kind = "cylinder", center = [0.0, 0.005], radius = 0.0015, height = 0.01 }
-lift = { velocity = [0.0, 0.05], start = 0.0 }
-
-[[grains]]
-material = "sand"
-fill = { kind = "lattice", min = [-0.0012, 0.0003], max = [0.0012, 0.003], radius = 0.00025, spacing = 0.0005 }
-"#;
-
-/// A few spheres in a cylinder on a floor: 3 outputs over 0.02 s.
-const PILE_3D: &str = r#"
-dim = 3
-duration = 0.02
-dt = 2e-4
-output_interval = 0.01
-default_friction = 0.4
-
-[[material]]
-name = "sand"
-density = 2650.0
-
-[[wall]]
-material = "sand"
-shape = { kind = "plane", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }
-
-[[wall]]
-material = "sand"
-shape = { kind = "cylinder", center = [0.0, 0.0, 0.005], radius = 0.0015, height = 0.01 }
-
-[[grains]]
-material = "sand"
-fill = { kind = "lattice", min = [-0.001, -0.001, 0.0003], max = [0.001, 0.001, 0.002], radius = 0.00025, spacing = 0.0006 }
-"#;
-
-/// 80 grains dropped in a heap on a floor, measured every 0.05 s.
-const HEAP_2D: &str = r#"
-dim = 2
-seed = 3
-duration = 0.15
-dt = 2e-4
-output_interval = 0.05
-default_friction = 0.4
-
-[[material]]
-name = "sand"
-density = 2650.0
-
-[[wall]]
-material = "sand"
-shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }
-
-[[grains]]
-material = "sand"
-fill = { kind = "random", min = [-0.002, 0.0], max = [0.002, 0.006], count = 80, radius = [0.00015, 0.0003] }
-"#;
-
-/// A fresh run folder and its scenario file.
-fn setup(name: &str, scenario: &str) -> (PathBuf, PathBuf) {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("scenario.toml");
-    std::fs::write(&file, scenario).unwrap();
-    (dir.join("run"), file)
-}
 
 fn options(color: ColorMode, size: (u32, u32), view: View, times: &[f64]) -> RenderOptions {
     RenderOptions {
@@ -299,7 +219,8 @@ fn the_final_figure_shows_the_angles_the_run_measured() {
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let snapshots = talus_cli::store::list(&out).unwrap();
     let last = talus_cli::store::read(&snapshots.last().unwrap().1).unwrap();
-    let (left, right) = figures::fitted_slopes(&last);
+    let scenario = talus_cli::measure::Scenario::of_run(&out).unwrap();
+    let (left, right) = figures::fitted_slopes(&last, &scenario).unwrap();
     let mut compared = 0;
     for (slope, key) in [(left, "angle_left_fit_deg"), (right, "angle_right_fit_deg")] {
         let measured = summary["final"][key].as_f64();

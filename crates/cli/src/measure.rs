@@ -1,0 +1,159 @@
+//! A run folder's scenario (`scenario.toml`, written by `talus run`) and `talus measure`: the
+//! observables of its stored snapshots measured again without simulating, into
+//! `measure.csv` (a row per snapshot) and `measure.json` (the last snapshot's).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use talus_snapshot::Snapshot;
+
+use crate::store;
+
+/// The scenario's copy in a run folder.
+pub const SCENARIO: &str = "scenario.toml";
+/// The observables of every snapshot, measured again.
+pub const CSV: &str = "measure.csv";
+/// The observables of the last snapshot, measured again.
+pub const JSON: &str = "measure.json";
+
+/// A scenario of either dimension.
+#[derive(Clone, Debug)]
+pub enum Scenario {
+    /// A 2D scenario.
+    Two(talus2d::scenario::Scenario),
+    /// A 3D scenario.
+    Three(talus3d::scenario::Scenario),
+}
+
+/// The names and values of the [`Observables`](talus2d::measure::Observables) of one time, as
+/// in `series.csv`, and all of them as JSON (as in `summary.json`'s `final.observables`).
+pub struct Observed {
+    /// The scalar columns, in `series.csv`'s order.
+    pub columns: [(&'static str, f64); 23],
+    /// Every observable.
+    pub json: serde_json::Value,
+}
+
+/// Measures a snapshot in the engine of the scenario's dimension.
+macro_rules! observe_in {
+    ($engine:ident, $scenario:expr, $snapshot:expr) => {{
+        let params = $scenario.params()?;
+        let input = $engine::snapshot::MeasureInput::new($snapshot, params.gravity.length());
+        let observables = input.observe(&params.measure);
+        Observed {
+            columns: observables.columns(),
+            json: serde_json::to_value(&observables).context("cannot encode the observables")?,
+        }
+    }};
+}
+
+impl Scenario {
+    /// Parses the scenario `text` (read from `path`) in the build of its `dim`.
+    pub fn parse(path: &Path, text: &str) -> Result<Scenario> {
+        Ok(match dim_of(path, text)? {
+            2 => Scenario::Two(talus2d::scenario::Scenario::parse(text, path)?),
+            3 => Scenario::Three(talus3d::scenario::Scenario::parse(text, path)?),
+            d => bail!("{}: dim: must be 2 or 3, not {d}", path.display()),
+        })
+    }
+
+    /// The scenario that `talus run` kept in `rundir`.
+    pub fn of_run(rundir: &Path) -> Result<Scenario> {
+        let path = rundir.join(SCENARIO);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "cannot read {} (`talus run` keeps the scenario there)",
+                path.display()
+            )
+        })?;
+        Scenario::parse(&path, &text)
+    }
+
+    /// Number of dimensions.
+    pub fn dim(&self) -> usize {
+        match self {
+            Scenario::Two(_) => 2,
+            Scenario::Three(_) => 3,
+        }
+    }
+
+    /// The observables of `snapshot` as the run of this scenario measured them.
+    pub fn observe(&self, snapshot: &Snapshot) -> Result<Observed> {
+        if snapshot.dim != self.dim() {
+            bail!(
+                "a {}D snapshot for a {}D scenario",
+                snapshot.dim,
+                self.dim()
+            );
+        }
+        Ok(match self {
+            Scenario::Two(s) => observe_in!(talus2d, s, snapshot),
+            Scenario::Three(s) => observe_in!(talus3d, s, snapshot),
+        })
+    }
+}
+
+/// The `dim` key of a scenario, read before choosing the 2D or the 3D build.
+fn dim_of(path: &Path, text: &str) -> Result<i64> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
+    match table.get("dim") {
+        Some(toml::Value::Integer(d)) => Ok(*d),
+        Some(other) => bail!("{}: dim: must be 2 or 3, not {other}", path.display()),
+        None => bail!("{}: dim: missing key (2 or 3)", path.display()),
+    }
+}
+
+/// What `talus measure` wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measured {
+    /// Snapshots measured (rows of `measure.csv`).
+    pub rows: usize,
+    /// `measure.csv`.
+    pub csv: PathBuf,
+    /// `measure.json`.
+    pub json: PathBuf,
+}
+
+/// Measures every snapshot of `rundir` again with its scenario's measurement settings:
+/// `measure.csv` has `time_s` and the observable columns of `series.csv` for each snapshot
+/// (the first at time 0, before any step), and `measure.json` the last snapshot's
+/// `{ "snapshot", "time_s", "final" }`, `final` as `summary.json`'s `final.observables`.
+pub fn measure_run(rundir: &Path) -> Result<Measured> {
+    let snapshots = store::list(rundir)?;
+    let scenario = Scenario::of_run(rundir)?;
+    let mut csv = String::new();
+    let mut last = None;
+    for (_, path) in &snapshots {
+        let snapshot = store::read(path)?;
+        let observed = scenario
+            .observe(&snapshot)
+            .with_context(|| format!("cannot measure {}", path.display()))?;
+        if csv.is_empty() {
+            let names: Vec<&str> = observed.columns.iter().map(|c| c.0).collect();
+            writeln!(csv, "time_s,{}", names.join(",")).expect("a String takes any text");
+        }
+        let values: Vec<String> = observed.columns.iter().map(|c| c.1.to_string()).collect();
+        writeln!(csv, "{},{}", snapshot.time, values.join(",")).expect("a String takes any text");
+        last = Some((path, snapshot.time, observed.json));
+    }
+    let (path, time, observables) = last.expect("store::list finds at least one snapshot");
+    let csv_path = rundir.join(CSV);
+    store::write_atomic(&csv_path, csv.as_bytes())?;
+    let relative = path.strip_prefix(rundir).unwrap_or(path);
+    let json = serde_json::json!({
+        "snapshot": relative.display().to_string(),
+        "time_s": time,
+        "final": observables,
+    });
+    let json_path = rundir.join(JSON);
+    let text = serde_json::to_string_pretty(&json).context("cannot encode the observables")?;
+    store::write_atomic(&json_path, text.as_bytes())?;
+    Ok(Measured {
+        rows: snapshots.len(),
+        csv: csv_path,
+        json: json_path,
+    })
+}
