@@ -138,3 +138,26 @@ fn capillary_section_is_read_and_checked() {
     let error = Scenario::parse(&typo, Path::new("bad.toml")).map(|_| ());
     assert_names(&error.unwrap_err().to_string(), "surface_tensoin");
 }
+
+#[test]
+fn expect_table_is_read_and_checked() {
+    let expect = "\n[expect]\nheight_m = { value = 0.0006, tol = 1e-4 }\nangles_agree_deg = 3.0\n";
+    let scenario = Scenario::parse(&(GOOD.to_owned() + expect), Path::new("e.toml")).unwrap();
+    assert_eq!(
+        scenario.expectations().unwrap(),
+        [
+            ("height_m", 0.0006, 1e-4),
+            (talus2d::scenario::ANGLES_AGREE, 0.0, 3.0)
+        ]
+    );
+    let typo = GOOD.to_owned() + &expect.replace("height_m", "hieght_m");
+    let error = Scenario::parse(&typo, Path::new("bad.toml")).map(|_| ());
+    assert_names(&error.unwrap_err().to_string(), "expect.hieght_m (line 21)");
+    let untyped = GOOD.to_owned() + &expect.replace("tol = 1e-4", "tolerance = 1e-4");
+    let error = Scenario::parse(&untyped, Path::new("bad.toml")).map(|_| ());
+    assert_names(&error.unwrap_err().to_string(), "tolerance");
+    let negative = GOOD.to_owned() + &expect.replace("tol = 1e-4", "tol = -1e-4");
+    let error =
+        Scenario::parse(&negative, Path::new("bad.toml")).and_then(|s| s.build().map(|_| ()));
+    assert_names(&error.unwrap_err().to_string(), "expect.height_m.tol");
+}

@@ -72,6 +72,9 @@ pub struct Scenario {
     /// The grain sets.
     #[serde(default)]
     pub grains: Vec<GrainSet>,
+    /// Expected final values, checked by `talus check`; a run ignores them.
+    #[serde(default)]
+    pub expect: Expectations,
     /// Where the scenario was read from (set by [`Scenario::load`]).
     #[serde(skip)]
     pub file: PathBuf,
@@ -236,6 +239,61 @@ pub struct GrainEntry {
     #[serde(default)]
     pub velocity: Vector,
 }
+
+/// An expected final value.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expected {
+    /// The value.
+    pub value: f64,
+    /// The largest difference that passes.
+    pub tol: f64,
+}
+
+/// Declares [`Expectations`] with a field per `final.*` number of `summary.json` (same name,
+/// same order), so that the keys accepted and the values checked cannot drift apart.
+macro_rules! expectations {
+    ($($name:ident),* $(,)?) => {
+        /// The `[expect]` table: expected final values of a run, by their `final.*` names in
+        /// `summary.json`, and the rule that the fitted angles agree.
+        #[derive(Clone, Debug, Default, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct Expectations {
+            $(
+                #[doc = concat!("Expected `final.", stringify!($name), "`.")]
+                pub $name: Option<Expected>,
+            )*
+            /// The left and right fitted angles of repose differ by at most this (deg).
+            pub angles_agree_deg: Option<f64>,
+        }
+
+        impl Expectations {
+            fn values(&self) -> impl Iterator<Item = (&'static str, Expected)> {
+                [$((stringify!($name), self.$name)),*]
+                    .into_iter()
+                    .filter_map(|(name, e)| Some((name, e?)))
+            }
+        }
+    };
+}
+
+expectations!(
+    time_s,
+    kinetic_energy_j,
+    angle_left_fit_deg,
+    angle_right_fit_deg,
+    angle_left_extreme_deg,
+    angle_right_extreme_deg,
+    height_m,
+    packing_fraction,
+    coordination,
+    bridges_per_grain,
+    anisotropy,
+);
+
+/// The name of the rule [`Expectations::angles_agree_deg`] among [`Scenario::expectations`]:
+/// its value is 0, the difference of the fitted angles.
+pub const ANGLES_AGREE: &str = "angles_agree_deg";
 
 /// Overlap with a wall tolerated at start, relative to the grain's radius.
 const START_OVERLAP_TOLERANCE: f64 = 1e-6;
@@ -406,8 +464,30 @@ impl Scenario {
         Ok(table)
     }
 
+    /// The `[expect]` table checked, as `(name, value, tolerance)`: the `final.*` values in
+    /// `summary.json` order, then [`ANGLES_AGREE`] (value 0) when set.
+    pub fn expectations(&self) -> Result<Vec<(&'static str, f64, f64)>, ScenarioError> {
+        let mut checks = Vec::new();
+        for (name, e) in self.expect.values() {
+            if !e.value.is_finite() {
+                return Err(self.error(
+                    format!("expect.{name}.value"),
+                    format!("must be finite, not {}", e.value),
+                ));
+            }
+            self.non_negative(&format!("expect.{name}.tol"), e.tol)?;
+            checks.push((name, e.value, e.tol));
+        }
+        if let Some(tol) = self.expect.angles_agree_deg {
+            self.non_negative(&format!("expect.{ANGLES_AGREE}"), tol)?;
+            checks.push((ANGLES_AGREE, 0.0, tol));
+        }
+        Ok(checks)
+    }
+
     /// Builds the simulation: parameters, materials, walls and grains, every value checked.
     pub fn build(&self) -> Result<App, ScenarioError> {
+        self.expectations()?;
         let mut app = App::new(self.params()?, self.materials()?);
         for (k, wall) in self.walls.iter().enumerate() {
             self.spawn_wall(&mut app, k, wall)?;
