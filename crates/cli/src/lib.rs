@@ -3,13 +3,17 @@
 //! `talus run` stores a snapshot of the state at every output interval and renders it as a
 //! frame; `talus render` draws the frames again from the stored snapshots, in another colour
 //! mode, size or view, without simulating again. Both end with the figures, the plots and the
-//! movie ([`run_scenario`], [`render_run`]).
+//! movie ([`run_scenario`], [`render_run`]). `talus run --no-render` writes only the data
+//! ([`run_data`]); `talus check` compares runs with their scenarios' `[expect]` tables
+//! ([`check`]) and `talus sweep` runs a scenario over a grid of parameter values ([`sweep`]).
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod figures;
 pub mod frames;
 mod movie;
 pub mod store;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -52,8 +56,42 @@ enum Command {
         /// Worker threads. Default: all cores. Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Write only the data (series.csv, summary.json, snapshots): no frames, figures,
+        /// plots or movie. `talus render` can draw them later.
+        #[arg(long)]
+        no_render: bool,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// Run scenarios and compare their final values with their [expect] tables: prints a
+    /// table and fails when any value is off.
+    Check {
+        /// The scenarios. Default: every assets/scenarios/quick-*.toml with an [expect] table.
+        files: Vec<PathBuf>,
+        /// The folder of the runs, one subfolder per scenario.
+        #[arg(long, default_value = "runs/check")]
+        out: PathBuf,
+        /// Worker threads. Default: all cores. Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Run a scenario over the grid of values of one or more keys, as parallel `talus run`
+    /// processes: writes sweep.csv (a row per point) and sweep.png (the final angles).
+    Sweep {
+        /// The scenario (TOML).
+        scenario: PathBuf,
+        /// A key and its values, KEY=v1,v2,...: a dotted path into the scenario
+        /// (`solver.tol`, `friction.0.mu`) or an alias (`mu` for `default_friction`).
+        /// Repeat for a grid.
+        #[arg(long = "set", required = true, value_name = "KEY=V1,V2,...",
+              value_parser = sweep::Axis::parse)]
+        axes: Vec<sweep::Axis>,
+        /// Runs at once. Default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The sweep folder. Default: runs/sweep/<scenario name>.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Draw a run folder's frames, figures, plots and movie again from its snapshots, without
     /// simulating again.
@@ -172,18 +210,62 @@ pub fn main() -> Result<()> {
             scenario,
             out,
             threads,
+            no_render,
             render,
         }) => {
-            if let Some(n) = threads {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build_global()
-                    .context("cannot set the thread count")?;
-            }
+            set_threads(threads)?;
             let options = render.options()?;
-            let text = std::fs::read_to_string(&scenario)
-                .with_context(|| format!("cannot read {}", scenario.display()))?;
-            run(&scenario, &text, out, &options)
+            let text = read(&scenario)?;
+            if no_render {
+                run_data(
+                    &scenario,
+                    &text,
+                    &out.unwrap_or_else(|| default_out(&scenario)),
+                )
+            } else {
+                run(&scenario, &text, out, &options)
+            }
+        }
+        Some(Command::Check {
+            files,
+            out,
+            threads,
+        }) => {
+            set_threads(threads)?;
+            let files = if files.is_empty() {
+                check::default_scenarios(Path::new(check::SCENARIOS))?
+            } else {
+                files
+            };
+            let rows = check::check(&files, &out)?;
+            print!("{}", check::table(&rows));
+            let failed = rows.iter().filter(|r| !r.passed()).count();
+            if failed > 0 {
+                bail!("{failed} of {} expectations failed", rows.len());
+            }
+            println!("all {} expectations pass", rows.len());
+            Ok(())
+        }
+        Some(Command::Sweep {
+            scenario,
+            axes,
+            jobs,
+            out,
+        }) => {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let options = sweep::SweepOptions {
+                jobs: jobs.unwrap_or(cores),
+                out: out.unwrap_or_else(|| {
+                    Path::new("runs/sweep").join(scenario.file_stem().unwrap_or_default())
+                }),
+                exe: std::env::current_exe().context("cannot find the talus executable")?,
+            };
+            let report = sweep::sweep(&scenario, &axes, &options)?;
+            println!("{} points: {}", report.points, report.csv.display());
+            if let Some(plot) = &report.plot {
+                println!("{}", plot.display());
+            }
+            Ok(())
         }
         Some(Command::Render { rundir, render }) => {
             let outputs = render_run(&rundir, &render.options()?)?;
@@ -193,9 +275,29 @@ pub fn main() -> Result<()> {
     }
 }
 
-fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
+/// Sizes rayon's global pool, when told.
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("cannot set the thread count")?;
+    }
+    Ok(())
+}
+
+fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// `renders/<scenario name>`.
+fn default_out(path: &Path) -> PathBuf {
     let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-    let out = out.unwrap_or_else(|| Path::new("renders").join(name));
+    Path::new("renders").join(name)
+}
+
+fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
+    let out = out.unwrap_or_else(|| default_out(path));
     let outputs = run_scenario(path, text, &out, options)?;
     report(&out, &outputs);
     Ok(())
@@ -222,11 +324,7 @@ pub fn run_scenario_with(
     renderer: Result<Renderer, RenderError>,
 ) -> Result<Outputs> {
     // Parsed before anything is written, so that a bad file leaves the run folder alone.
-    let scenario = match dim_of(path, text)? {
-        2 => Scenario::Two(talus2d::scenario::Scenario::parse(text, path)?),
-        3 => Scenario::Three(talus3d::scenario::Scenario::parse(text, path)?),
-        d => bail!("{}: dim: must be 2 or 3, not {d}", path.display()),
-    };
+    let scenario = Scenario::parse(path, text)?;
     let renderer = match renderer {
         Ok(renderer) => Some(renderer),
         Err(e) => {
@@ -234,9 +332,28 @@ pub fn run_scenario_with(
             None
         }
     };
+    simulate(path, scenario, out, options.style, renderer)?.finish(&options.times)
+}
+
+/// Runs the scenario `text` (read from `path`) into the run folder `out` writing only its
+/// data: `series.csv`, `summary.json` and the snapshots (for a later `talus render`).
+pub fn run_data(path: &Path, text: &str, out: &Path) -> Result<()> {
+    let scenario = Scenario::parse(path, text)?;
+    simulate(path, scenario, out, FrameStyle::default(), None).map(drop)
+}
+
+/// Runs `scenario` into `out` with a progress bar, recording its snapshots (and frames, with a
+/// renderer); the recorder is left to make the figures.
+fn simulate(
+    path: &Path,
+    scenario: Scenario,
+    out: &Path,
+    style: FrameStyle,
+    renderer: Option<Renderer>,
+) -> Result<Recorder> {
     store::clear_snapshots(out)?;
     clear_images(out)?;
-    let mut recorder = Recorder::new(out, options.style, renderer)?;
+    let mut recorder = Recorder::new(out, style, renderer)?;
     let bar = progress_bar(
         1000,
         "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
@@ -268,7 +385,10 @@ pub fn run_scenario_with(
         path.display(),
         out.display()
     );
-    recorder.finish(&options.times)
+    match recorder.error.take() {
+        Some(e) => Err(e),
+        None => Ok(recorder),
+    }
 }
 
 /// Draws the frames of the run folder `rundir` again from its snapshots, then its figures,
@@ -301,7 +421,8 @@ struct Recorder {
     stored: Vec<Stored>,
     frames: usize,
     drawing: Duration,
-    /// The first failure of [`Recorder::record`], which cannot stop the simulation.
+    /// The first failure of [`Recorder::record`], which cannot stop the simulation: returned
+    /// at its end.
     error: Option<anyhow::Error>,
 }
 
@@ -328,8 +449,8 @@ impl Recorder {
         })
     }
 
-    /// Stores `snapshot` as the next one and draws it; a failure is kept for
-    /// [`Recorder::finish`] and ends the recording.
+    /// Stores `snapshot` as the next one and draws it; a failure is kept for the end of the
+    /// simulation and ends the recording.
     fn record(&mut self, snapshot: &Snapshot) {
         if self.error.is_some() {
             return;
@@ -368,9 +489,6 @@ impl Recorder {
 
     /// The plots, and with a renderer the figures and the movie.
     fn finish(mut self, times: &[f64]) -> Result<Outputs> {
-        if let Some(e) = self.error.take() {
-            return Err(e);
-        }
         let dir = &self.rundir;
         let mut outputs = Outputs {
             frames: self.frames,
@@ -441,6 +559,25 @@ fn progress_bar(length: u64, template: &str) -> ProgressBar {
 enum Scenario {
     Two(talus2d::scenario::Scenario),
     Three(talus3d::scenario::Scenario),
+}
+
+impl Scenario {
+    /// Parses `text` (read from `path`) with the build of its `dim`.
+    fn parse(path: &Path, text: &str) -> Result<Scenario> {
+        Ok(match dim_of(path, text)? {
+            2 => Scenario::Two(talus2d::scenario::Scenario::parse(text, path)?),
+            3 => Scenario::Three(talus3d::scenario::Scenario::parse(text, path)?),
+            d => bail!("{}: dim: must be 2 or 3, not {d}", path.display()),
+        })
+    }
+
+    /// Its `[expect]` table, checked: `(name, value, tolerance)`.
+    fn expectations(&self) -> Result<Vec<(&'static str, f64, f64)>> {
+        Ok(match self {
+            Scenario::Two(s) => s.expectations()?,
+            Scenario::Three(s) => s.expectations()?,
+        })
+    }
 }
 
 /// The progress of a run, whichever the dimension.

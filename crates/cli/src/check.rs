@@ -1,0 +1,176 @@
+//! `talus check`: regression tests. Each scenario with an `[expect]` table is run (data only,
+//! no images) and its final values in `summary.json` are compared with the expected ones.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use talus2d::scenario::ANGLES_AGREE;
+
+use crate::Scenario;
+
+/// Where `talus check` looks for scenarios when given none.
+pub const SCENARIOS: &str = "assets/scenarios";
+
+/// One expectation of one scenario, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckRow {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// The `final.*` name of the value (or `angles_agree_deg`: the difference of the left
+    /// and right fitted angles).
+    pub quantity: String,
+    /// The expected value.
+    pub expected: f64,
+    /// The largest difference that passes.
+    pub tolerance: f64,
+    /// The value of the run (NaN where the run could not measure it).
+    pub got: f64,
+}
+
+impl CheckRow {
+    /// Whether the value is within tolerance (a NaN never is).
+    pub fn passed(&self) -> bool {
+        (self.got - self.expected).abs() <= self.tolerance
+    }
+}
+
+/// The `quick-*.toml` scenarios of `dir` that have an `[expect]` table, sorted by name.
+pub fn default_scenarios(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir).with_context(|| {
+        format!(
+            "cannot list {} (run from the repository root)",
+            dir.display()
+        )
+    })?;
+    let mut found = Vec::new();
+    for entry in entries {
+        let path = entry
+            .with_context(|| format!("cannot list {}", dir.display()))?
+            .path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if name.starts_with("quick-") && name.ends_with(".toml") && has_expect(&path)? {
+            found.push(path);
+        }
+    }
+    if found.is_empty() {
+        bail!(
+            "no {}/quick-*.toml has an [expect] table: name the scenarios to check",
+            dir.display()
+        );
+    }
+    found.sort();
+    Ok(found)
+}
+
+fn has_expect(path: &Path) -> Result<bool> {
+    let table: toml::Table = crate::read(path)?
+        .parse()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
+    Ok(table.contains_key("expect"))
+}
+
+/// Runs each of `files` into `runs/<scenario name>` (data only) and checks its final values
+/// against its `[expect]` table: a row per expectation, in file order. A scenario without
+/// expectations, or that fails to run, is an error.
+pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
+    let mut rows = Vec::new();
+    for file in files {
+        let text = crate::read(file)?;
+        let expectations = Scenario::parse(file, &text)?.expectations()?;
+        if expectations.is_empty() {
+            bail!("{}: expect: no [expect] table to check", file.display());
+        }
+        let out = runs.join(file.file_stem().unwrap_or_default());
+        crate::run_data(file, &text, &out)?;
+        let summary = out.join("summary.json");
+        let last = read_final(&summary)?;
+        for (name, expected, tolerance) in expectations {
+            let got = if name == ANGLES_AGREE {
+                let left = number(&last, &summary, "angle_left_fit_deg")?;
+                (left - number(&last, &summary, "angle_right_fit_deg")?).abs()
+            } else {
+                number(&last, &summary, name)?
+            };
+            rows.push(CheckRow {
+                scenario: file.clone(),
+                quantity: name.to_owned(),
+                expected,
+                tolerance,
+                got,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The `final` object of a `summary.json`.
+pub(crate) fn read_final(summary: &Path) -> Result<serde_json::Value> {
+    let json: serde_json::Value = serde_json::from_str(&crate::read(summary)?)
+        .with_context(|| format!("{}: not JSON", summary.display()))?;
+    match json.get("final") {
+        Some(last) => Ok(last.clone()),
+        None => bail!("{}: no `final` object", summary.display()),
+    }
+}
+
+/// `final.<name>`: a number, or null for a value the run could not measure (NaN).
+pub(crate) fn number(last: &serde_json::Value, summary: &Path, name: &str) -> Result<f64> {
+    match last.get(name) {
+        Some(serde_json::Value::Null) => Ok(f64::NAN),
+        Some(value) => value
+            .as_f64()
+            .with_context(|| format!("{}: final.{name} is not a number", summary.display())),
+        None => bail!("{}: no final.{name}", summary.display()),
+    }
+}
+
+/// The rows as an aligned text table with a header.
+pub fn table(rows: &[CheckRow]) -> String {
+    let header = [
+        "scenario",
+        "quantity",
+        "expected",
+        "tolerance",
+        "got",
+        "result",
+    ];
+    let cells: Vec<[String; 6]> = rows
+        .iter()
+        .map(|r| {
+            [
+                r.scenario.display().to_string(),
+                r.quantity.clone(),
+                cell(r.expected),
+                cell(r.tolerance),
+                cell(r.got),
+                if r.passed() { "PASS" } else { "FAIL" }.to_owned(),
+            ]
+        })
+        .collect();
+    let mut widths = header.map(str::len);
+    for row in &cells {
+        for (w, cell) in widths.iter_mut().zip(row) {
+            *w = (*w).max(cell.len());
+        }
+    }
+    let mut text = String::new();
+    for row in std::iter::once(header.map(str::to_owned)).chain(cells) {
+        let line: Vec<String> = row
+            .iter()
+            .zip(widths)
+            .map(|(cell, w)| format!("{cell:<w$}"))
+            .collect();
+        writeln!(text, "{}", line.join("  ").trim_end()).expect("writing to a String");
+    }
+    text
+}
+
+/// A value in four significant digits or so, in scientific notation when small.
+fn cell(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || v.abs() >= 0.1 {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.4e}")
+    }
+}

@@ -1,0 +1,429 @@
+//! `talus sweep`: a scenario run over the grid of values of some of its keys. Each point is a
+//! scenario file of its own, `DIR/point-NNN/scenario.toml`, run by a `talus run --no-render`
+//! process into its folder, a few at once; then `DIR/sweep.csv` gathers the final values and
+//! `DIR/sweep.png` plots the final fitted angles against the first key.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use toml::Value;
+
+use crate::Scenario;
+use crate::check::{number, read_final};
+
+/// Short names of keys for `--set`: `(alias, dotted path)`.
+pub const ALIASES: &[(&str, &str)] = &[("mu", "default_friction")];
+
+/// The `final.*` values of `sweep.csv`, after the swept keys.
+const COLUMNS: [&str; 7] = [
+    "angle_left_fit_deg",
+    "angle_right_fit_deg",
+    "angle_left_extreme_deg",
+    "angle_right_extreme_deg",
+    "height_m",
+    "packing_fraction",
+    "coordination",
+];
+
+/// A column of `sweep.csv` after [`COLUMNS`], present when the runs report it.
+const GRAINS_LOST: &str = "grains_lost";
+
+/// A swept key and its values, from `KEY=v1,v2,...`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The key as written (an alias or a dotted path).
+    pub name: String,
+    /// Its dotted path in the scenario: table keys and array indices (`friction.0.mu`).
+    pub path: String,
+    /// The values, in order.
+    pub values: Vec<Value>,
+}
+
+impl Axis {
+    /// Parses `KEY=v1,v2,...`: each value is a TOML number, boolean or string (a word that
+    /// is none of these is a string).
+    pub fn parse(text: &str) -> Result<Axis, String> {
+        let (name, values) = text
+            .split_once('=')
+            .ok_or_else(|| format!("{text:?} is not KEY=v1,v2,..."))?;
+        let name = name.trim();
+        if name.is_empty() || name.split('.').any(str::is_empty) {
+            return Err(format!("{text:?}: {name:?} is not a dotted key"));
+        }
+        let path = ALIASES
+            .iter()
+            .find(|(alias, _)| *alias == name)
+            .map_or(name, |(_, path)| path);
+        let values: Vec<Value> = values.split(',').map(|v| value_of(v.trim())).collect();
+        if values.iter().any(|v| v.as_str() == Some("")) {
+            return Err(format!("{text:?}: an empty value"));
+        }
+        Ok(Axis {
+            name: name.to_owned(),
+            path: path.to_owned(),
+            values,
+        })
+    }
+}
+
+/// `text` as a TOML value, or as a string when it is not one.
+fn value_of(text: &str) -> Value {
+    let parsed = format!("v = {text}").parse::<toml::Table>();
+    match parsed.ok().and_then(|mut t| t.remove("v")) {
+        Some(value) => value,
+        None => Value::String(text.into()),
+    }
+}
+
+/// How a sweep runs.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Runs at once (at least 1).
+    pub jobs: usize,
+    /// The sweep folder.
+    pub out: PathBuf,
+    /// The `talus` executable that runs each point.
+    pub exe: PathBuf,
+}
+
+/// What a sweep wrote.
+#[derive(Clone, Debug)]
+pub struct SweepReport {
+    /// Points run.
+    pub points: usize,
+    /// `sweep.csv`.
+    pub csv: PathBuf,
+    /// `sweep.png`; none when the first key's values are not numbers.
+    pub plot: Option<PathBuf>,
+}
+
+/// Runs `scenario` at every point of the grid of `axes` (the first key varying slowest), at
+/// most `options.jobs` processes at once, then writes `sweep.csv` and `sweep.png`. Every point
+/// is checked before any runs: a key not in the scenario, nor an optional key of its format,
+/// is an error naming it.
+pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<SweepReport> {
+    if axes.is_empty() {
+        bail!("nothing to sweep: give --set KEY=v1,v2,...");
+    }
+    for (k, axis) in axes.iter().enumerate() {
+        if axes[..k].iter().any(|a| a.path == axis.path) {
+            bail!("--set {}: `{}` is swept twice", axis.name, axis.path);
+        }
+    }
+    let text = crate::read(scenario)?;
+    Scenario::parse(scenario, &text)?;
+    let base: Value = toml::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}: {}", scenario.display(), e.message()))?;
+    // Each value alone first, so that an error names its key.
+    for axis in axes {
+        for value in &axis.values {
+            point_text(scenario, &base, &[(axis, value)])?;
+        }
+    }
+    let grid = grid(axes);
+    std::fs::create_dir_all(&options.out)
+        .with_context(|| format!("cannot create {}", options.out.display()))?;
+    let mut dirs = Vec::new();
+    for (k, point) in grid.iter().enumerate() {
+        let settings: Vec<_> = axes.iter().zip(point).collect();
+        let text = point_text(scenario, &base, &settings)?;
+        let dir = options.out.join(format!("point-{k:03}"));
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        let file = dir.join("scenario.toml");
+        std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
+        dirs.push(dir);
+    }
+    let walls = run_points(&dirs, options)?;
+
+    let (mut rows, mut lost) = (Vec::new(), false);
+    for (dir, wall) in dirs.iter().zip(walls) {
+        let summary = dir.join("summary.json");
+        let last = read_final(&summary)?;
+        let mut values = COLUMNS
+            .iter()
+            .map(|c| number(&last, &summary, c))
+            .collect::<Result<Vec<_>>>()?;
+        // Older builds report no lost grains: the column appears when a run has it.
+        values.push(match last.get(GRAINS_LOST) {
+            Some(_) => number(&last, &summary, GRAINS_LOST)?,
+            None => f64::NAN,
+        });
+        lost |= last.get(GRAINS_LOST).is_some();
+        values.push(wall);
+        rows.push(values);
+    }
+    let csv = options.out.join("sweep.csv");
+    std::fs::write(&csv, csv_text(axes, &grid, &rows, lost))
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    let plot = plot(axes, &grid, &rows, &options.out.join("sweep.png"))?;
+    Ok(SweepReport {
+        points: grid.len(),
+        csv,
+        plot,
+    })
+}
+
+/// Every combination of the axes' values, the first axis varying slowest.
+fn grid(axes: &[Axis]) -> Vec<Vec<Value>> {
+    axes.iter().fold(vec![Vec::new()], |points, axis| {
+        points
+            .iter()
+            .flat_map(|p| {
+                axis.values.iter().map(move |v| {
+                    let mut p = p.clone();
+                    p.push(v.clone());
+                    p
+                })
+            })
+            .collect()
+    })
+}
+
+/// The scenario `base` with `settings` applied, as TOML text checked by the scenario parser.
+fn point_text(scenario: &Path, base: &Value, settings: &[(&Axis, &Value)]) -> Result<String> {
+    let mut doc = base.clone();
+    let mut created = Vec::new();
+    for (axis, value) in settings {
+        let existed = set(&mut doc, &axis.path, value)
+            .map_err(|e| anyhow::anyhow!("--set {}: {e} in {}", axis.name, scenario.display()))?;
+        if !existed {
+            created.push(*axis);
+        }
+    }
+    let text = toml::to_string(&doc).context("cannot write a point's scenario")?;
+    // Named as what it is: its lines are not those of the file.
+    let swept = PathBuf::from(format!("{} (swept)", scenario.display()));
+    if let Err(e) = Scenario::parse(&swept, &text) {
+        // A key added where there was none is the likely culprit: a key of no scenario.
+        return Err(match created.first() {
+            Some(axis) => anyhow::anyhow!(
+                "--set {}: `{}` is not a key of {} nor an optional one ({e:#})",
+                axis.name,
+                axis.path,
+                scenario.display()
+            ),
+            None => e.context(format!(
+                "--set {}: a value refused",
+                settings
+                    .iter()
+                    .map(|(a, _)| a.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        });
+    }
+    Ok(text)
+}
+
+/// Sets the key at the dotted `path` of `doc` to `value`, creating missing tables and the
+/// last key (the scenario parser then judges it); returns whether the key was there.
+fn set(doc: &mut Value, path: &str, value: &Value) -> Result<bool, String> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let (last, parents) = parts.split_last().ok_or("an empty key")?;
+    let mut node = doc;
+    for (k, part) in parents.iter().enumerate() {
+        let within = parts[..k].join(".");
+        node = match node {
+            Value::Table(table) => table
+                .entry(*part)
+                .or_insert(Value::Table(toml::Table::new())),
+            Value::Array(array) => entry(array, &within, part)?,
+            _ => return Err(format!("`{within}` is a value, not a table")),
+        };
+    }
+    let within = parents.join(".");
+    match node {
+        Value::Table(table) => {
+            let new = table.get(*last).map(|old| coerce(old, value));
+            let existed = new.is_some();
+            table.insert(last.to_string(), new.unwrap_or_else(|| value.clone()));
+            Ok(existed)
+        }
+        Value::Array(array) => {
+            let slot = entry(array, &within, last)?;
+            *slot = coerce(slot, value);
+            Ok(true)
+        }
+        _ => Err(format!("`{within}` is a value, not a table")),
+    }
+}
+
+/// Entry `index` of the array at `within`.
+fn entry<'a>(array: &'a mut [Value], within: &str, index: &str) -> Result<&'a mut Value, String> {
+    let len = array.len();
+    index
+        .parse::<usize>()
+        .ok()
+        .and_then(|i| array.get_mut(i))
+        .ok_or_else(|| format!("`{within}` has {len} entries, numbered from 0: no entry `{index}`"))
+}
+
+/// `new` in the type of `old` where an integer stands for a float (`mu=0,1`).
+fn coerce(old: &Value, new: &Value) -> Value {
+    match (old, new) {
+        (Value::Float(_), Value::Integer(i)) => Value::Float(*i as f64),
+        _ => new.clone(),
+    }
+}
+
+/// Runs `talus run --no-render` on each `dir/scenario.toml`, at most `options.jobs` at once,
+/// each with its share of the cores; returns the wall-clock time of each (s).
+fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<Vec<f64>> {
+    let jobs = options.jobs.clamp(1, dirs.len().max(1));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = (cores / jobs).max(1).to_string();
+    let bar = crate::progress_bar(
+        dirs.len() as u64,
+        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} points (eta {eta})",
+    );
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<f64>>>> = Mutex::new(dirs.iter().map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(dir) = dirs.get(k) else { break };
+                    let result = run_point(&options.exe, dir, &threads);
+                    results.lock().expect("no worker panics")[k] = Some(result);
+                    bar.inc(1);
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut walls = Vec::new();
+    let mut failures = String::new();
+    for result in results.into_inner().expect("no worker panics") {
+        match result.expect("every point ran") {
+            Ok(wall) => walls.push(wall),
+            Err(e) => writeln!(failures, "{e:#}").expect("writing to a String"),
+        }
+    }
+    if !failures.is_empty() {
+        bail!("some points failed:\n{}", failures.trim_end());
+    }
+    Ok(walls)
+}
+
+/// Runs one point, its output in `dir/log.txt`.
+fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<f64> {
+    let log_path = dir.join("log.txt");
+    let log = std::fs::File::create(&log_path)
+        .with_context(|| format!("cannot write {}", log_path.display()))?;
+    let started = Instant::now();
+    let status = Command::new(exe)
+        .arg("run")
+        .arg(dir.join("scenario.toml"))
+        .arg("--out")
+        .arg(dir)
+        .args(["--no-render", "--threads", threads])
+        .stdin(Stdio::null())
+        .stdout(log.try_clone().context("cannot share the log")?)
+        .stderr(log)
+        .status()
+        .with_context(|| format!("cannot start {}", exe.display()))?;
+    if !status.success() {
+        let log = std::fs::read_to_string(&log_path).unwrap_or_default();
+        bail!("{}: {status}: {}", dir.display(), log.trim_end());
+    }
+    Ok(started.elapsed().as_secs_f64())
+}
+
+/// A value as a CSV cell or a label: strings without quotes.
+fn plain(value: &Value) -> String {
+    match value {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// `sweep.csv`: the keys, [`COLUMNS`], `grains_lost` when `lost`, `wall_s`.
+fn csv_text(axes: &[Axis], grid: &[Vec<Value>], rows: &[Vec<f64>], lost: bool) -> String {
+    let mut header: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+    header.extend(COLUMNS);
+    if lost {
+        header.push(GRAINS_LOST);
+    }
+    header.push("wall_s");
+    let mut text = header.join(",") + "\n";
+    for (point, values) in grid.iter().zip(rows) {
+        let mut cells: Vec<String> = point.iter().map(plain).collect();
+        let (results, wall) = values.split_at(values.len() - 1);
+        let results = if lost {
+            results
+        } else {
+            &results[..COLUMNS.len()]
+        };
+        cells.extend(results.iter().chain(wall).map(f64::to_string));
+        text += &(cells.join(",") + "\n");
+    }
+    text
+}
+
+/// `sweep.png`: the final fitted angles (left, right, mean) against the first key, a line of
+/// each per combination of the other keys' values. None when the first key is not numeric.
+fn plot(
+    axes: &[Axis],
+    grid: &[Vec<Value>],
+    rows: &[Vec<f64>],
+    path: &Path,
+) -> Result<Option<PathBuf>> {
+    let numeric = |v: &Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    if axes[0].values.iter().any(|v| numeric(v).is_none()) {
+        eprintln!(
+            "no sweep.png: the values of {} are not numbers",
+            axes[0].name
+        );
+        return Ok(None);
+    }
+    // (label, [(x, left, right)]): a group per combination of the other keys' values
+    let mut groups: Vec<(String, Vec<[f64; 3]>)> = Vec::new();
+    for (point, values) in grid.iter().zip(rows) {
+        let label = axes[1..]
+            .iter()
+            .zip(&point[1..])
+            .map(|(a, v)| format!("{} = {}", a.name, plain(v)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let x = numeric(&point[0]).expect("checked numeric");
+        let entry = [x, values[0], values[1]];
+        match groups.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, points)) => points.push(entry),
+            None => groups.push((label, vec![entry])),
+        }
+    }
+    let mut series = Vec::new();
+    for (label, mut points) in groups {
+        points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let suffix = if label.is_empty() {
+            String::new()
+        } else {
+            format!(" ({label})")
+        };
+        let line = |side: &str, y: fn(&[f64; 3]) -> f64| -> (String, Vec<(f64, f64)>) {
+            (
+                format!("{side}{suffix}"),
+                points.iter().map(|p| (p[0], y(p))).collect(),
+            )
+        };
+        series.push(line("left", |p| p[1]));
+        series.push(line("right", |p| p[2]));
+        series.push(line("mean", |p| 0.5 * (p[1] + p[2])));
+    }
+    talus_render::plot::line_plot(
+        path,
+        "final angles of repose (surface fit)",
+        &axes[0].name,
+        "angle (deg)",
+        &series,
+        crate::figures::PLOT_SIZE,
+    )?;
+    Ok(Some(path.to_owned()))
+}
