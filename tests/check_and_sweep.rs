@@ -1,0 +1,111 @@
+//! The `talus check` and `talus sweep` commands, run as the binary: exit statuses, messages
+//! and the files a sweep writes. The scenario is the small pile of the CLI's test fixtures.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A fresh folder holding the fixture pile as `pile.toml`, its `height_m` expectation set to
+/// `height` when given.
+fn setup(name: &str, height: Option<f64>) -> PathBuf {
+    let fixture =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/cli/tests/fixtures/small-pile.toml");
+    let mut text = std::fs::read_to_string(fixture).unwrap();
+    if let Some(height) = height {
+        let (before, after) = text.split_once("height_m = { value = ").expect("a height");
+        let rest = after.split_once(',').expect("a tolerance").1;
+        text = format!("{before}height_m = {{ value = {height:?},{rest}");
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("pile.toml"), text).unwrap();
+    dir
+}
+
+fn talus(dir: &Path, args: &[&str]) -> (bool, String) {
+    let Output {
+        status,
+        stdout,
+        stderr,
+    } = Command::new(env!("CARGO_BIN_EXE_talus"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&stdout).into_owned() + &String::from_utf8_lossy(&stderr);
+    (status.success(), text)
+}
+
+#[test]
+fn check_exits_zero_when_every_expectation_holds_and_non_zero_otherwise() {
+    let dir = setup("cli-check-pass", None);
+    let (ok, text) = talus(&dir, &["check", "pile.toml", "--threads", "1"]);
+    assert!(ok, "{text}");
+    assert!(text.contains("PASS") && !text.contains("FAIL"), "{text}");
+    assert!(dir.join("runs/check/pile/summary.json").is_file());
+
+    let dir = setup("cli-check-fail", Some(1.0));
+    let (ok, text) = talus(&dir, &["check", "pile.toml", "--out", "checked"]);
+    assert!(!ok, "a failed expectation passed: {text}");
+    assert!(text.contains("FAIL"), "{text}");
+    assert!(text.contains("1 of 5 expectations failed"), "{text}");
+    assert!(dir.join("checked/pile/summary.json").is_file());
+}
+
+#[test]
+fn sweep_runs_every_point_and_writes_its_table_and_plot() {
+    let dir = setup("cli-sweep", None);
+    let (ok, text) = talus(
+        &dir,
+        &[
+            "sweep",
+            "pile.toml",
+            "--set",
+            "mu=0.2,0.6",
+            "--jobs",
+            "2",
+            "--out",
+            "swept",
+        ],
+    );
+    assert!(ok, "{text}");
+    let csv = std::fs::read_to_string(dir.join("swept/sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(
+        lines[0].starts_with("mu,angle_left_fit_deg,angle_right_fit_deg,"),
+        "{csv}"
+    );
+    assert!(lines[0].ends_with(",wall_s"), "{csv}");
+    assert!(
+        lines[1].starts_with("0.2,") && lines[2].starts_with("0.6,"),
+        "{csv}"
+    );
+    let png = std::fs::read(dir.join("swept/sweep.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    let point = std::fs::read_to_string(dir.join("swept/point-001/scenario.toml")).unwrap();
+    assert!(point.contains("default_friction = 0.6"), "{point}");
+}
+
+#[test]
+fn sweep_refuses_a_key_the_scenario_does_not_have() {
+    let dir = setup("cli-sweep-bad", None);
+    for (key, named) in [
+        ("solver.tolx=1e-4", "`solver.tolx` is not a key"),
+        ("frictoin=0.2", "`frictoin` is not a key"),
+        ("wall.5.material=x", "`wall` has 2 entries"),
+        ("dt.x=1", "`dt` is a value"),
+        ("mu", "not KEY=v1,v2"),
+    ] {
+        let (ok, text) = talus(
+            &dir,
+            &["sweep", "pile.toml", "--set", key, "--out", "swept"],
+        );
+        assert!(!ok, "{key} accepted: {text}");
+        assert!(text.contains(named), "{key}: {text}");
+    }
+    assert!(
+        !dir.join("swept/point-000").exists(),
+        "nothing runs before every key is checked"
+    );
+}
