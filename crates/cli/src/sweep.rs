@@ -427,3 +427,52 @@ fn plot(
     )?;
     Ok(Some(path.to_owned()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_values_are_toml_or_words_and_aliases_resolve() {
+        let axis = Axis::parse("mu=0.2, 1,true,disc").unwrap();
+        assert_eq!(
+            (axis.name.as_str(), axis.path.as_str()),
+            ("mu", "default_friction")
+        );
+        let values = [
+            Value::Float(0.2),
+            Value::Integer(1),
+            Value::Boolean(true),
+            Value::String("disc".into()),
+        ];
+        assert_eq!(axis.values, values);
+        for bad in ["mu", "=1", "a..b=1", "mu=0.2,"] {
+            assert!(Axis::parse(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+
+    #[test]
+    fn set_edits_tables_and_array_entries_and_adds_optional_keys() {
+        let mut doc: Value = toml::from_str("mu = 0.5\n[[wall]]\nx = 1.0\n").unwrap();
+        assert_eq!(set(&mut doc, "mu", &Value::Integer(1)), Ok(true));
+        assert_eq!(doc["mu"], Value::Float(1.0), "an integer for a float");
+        assert_eq!(set(&mut doc, "wall.0.x", &Value::Float(2.0)), Ok(true));
+        assert_eq!(doc["wall"][0]["x"], Value::Float(2.0));
+        assert_eq!(set(&mut doc, "solver.tol", &Value::Float(1e-3)), Ok(false));
+        assert_eq!(doc["solver"]["tol"], Value::Float(1e-3));
+        assert!(set(&mut doc, "wall.1.x", &Value::Float(2.0)).is_err());
+        assert!(set(&mut doc, "mu.x", &Value::Float(2.0)).is_err());
+    }
+
+    #[test]
+    fn the_grid_varies_the_first_key_slowest() {
+        let a = Axis::parse("a=1,2").unwrap();
+        let b = Axis::parse("b=3,4,5").unwrap();
+        let grid = grid(&[a, b]);
+        let ints: Vec<Vec<i64>> = grid
+            .iter()
+            .map(|p| p.iter().map(|v| v.as_integer().unwrap()).collect())
+            .collect();
+        assert_eq!(ints, [[1, 3], [1, 4], [1, 5], [2, 3], [2, 4], [2, 5]]);
+    }
+}
