@@ -5,14 +5,18 @@
 //! mode, size or view, without simulating again. Both end with the figures, the plots and the
 //! movie ([`run_scenario`], [`render_run`]). `talus run` also writes VTK files for ParaView
 //! ([`vtk`]) and keeps the scenario, from which `talus measure` measures the snapshots again
-//! ([`measure::measure_run`]).
+//! ([`measure::measure_run`]). `talus run --no-render` writes only the data
+//! ([`run_data`]); `talus check` compares runs with their scenarios' `[expect]` tables
+//! ([`check`]) and `talus sweep` runs a scenario over a grid of parameter values ([`sweep`]).
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod figures;
 pub mod frames;
 pub mod measure;
 mod movie;
 pub mod store;
+pub mod sweep;
 pub mod vtk;
 
 use std::path::{Path, PathBuf};
@@ -50,15 +54,54 @@ enum Command {
     /// files, frames, figures, plots and (with ffmpeg) movie.mp4 into the run folder.
     Run {
         /// The scenario (TOML).
-        scenario: PathBuf,
+        #[arg(required_unless_present = "resume")]
+        scenario: Option<PathBuf>,
         /// The run folder. Default: renders/<scenario name>.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
+        /// Go on with the interrupted run in this run folder, from its last checkpoint and
+        /// with its scenario.toml: it ends as the run would have without the interruption.
+        #[arg(long, value_name = "RUNDIR", conflicts_with = "scenario")]
+        resume: Option<PathBuf>,
         /// Worker threads. Default: all cores. Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Write only the data (series.csv, summary.json, snapshots): no frames, figures,
+        /// plots or movie. `talus render` can draw them later.
+        #[arg(long)]
+        no_render: bool,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// Run scenarios and compare their final values with their [expect] tables: prints a
+    /// table and fails when any value is off.
+    Check {
+        /// The scenarios. Default: every assets/scenarios/quick-*.toml with an [expect] table.
+        files: Vec<PathBuf>,
+        /// The folder of the runs, one subfolder per scenario.
+        #[arg(long, default_value = "runs/check")]
+        out: PathBuf,
+        /// Worker threads. Default: all cores. Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Run a scenario over the grid of values of one or more keys, as parallel `talus run`
+    /// processes: writes sweep.csv (a row per point) and sweep.png (the final angles).
+    Sweep {
+        /// The scenario (TOML).
+        scenario: PathBuf,
+        /// A key and its values, KEY=v1,v2,...: a dotted path into the scenario
+        /// (`solver.tol`, `friction.0.mu`) or an alias (`mu` for `default_friction`).
+        /// Repeat for a grid.
+        #[arg(long = "set", required = true, value_name = "KEY=V1,V2,...",
+              value_parser = sweep::Axis::parse)]
+        axes: Vec<sweep::Axis>,
+        /// Runs at once. Default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The sweep folder. Default: runs/sweep/<scenario name>.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Draw a run folder's frames, figures, plots and movie again from its snapshots, without
     /// simulating again.
@@ -182,19 +225,70 @@ pub fn main() -> Result<()> {
         Some(Command::Run {
             scenario,
             out,
+            resume,
             threads,
+            no_render,
             render,
         }) => {
-            if let Some(n) = threads {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build_global()
-                    .context("cannot set the thread count")?;
-            }
+            set_threads(threads)?;
             let options = render.options()?;
-            let text = std::fs::read_to_string(&scenario)
-                .with_context(|| format!("cannot read {}", scenario.display()))?;
-            run(&scenario, &text, out, &options)
+            let (scenario, out, start) = match (scenario, resume) {
+                (_, Some(rundir)) => (rundir.join(measure::SCENARIO), rundir, Start::Resume),
+                (Some(scenario), None) => {
+                    let out = out.unwrap_or_else(|| default_out(&scenario));
+                    (scenario, out, Start::New)
+                }
+                (None, None) => unreachable!("clap asks for a scenario or --resume"),
+            };
+            let text = read(&scenario)?;
+            if no_render {
+                run_data(&scenario, &text, &out, start)
+            } else {
+                let outputs = run_scenario(&scenario, &text, &out, &options, start)?;
+                report(&out, &outputs);
+                Ok(())
+            }
+        }
+        Some(Command::Check {
+            files,
+            out,
+            threads,
+        }) => {
+            set_threads(threads)?;
+            let files = if files.is_empty() {
+                check::default_scenarios(Path::new(check::SCENARIOS))?
+            } else {
+                files
+            };
+            let rows = check::check(&files, &out)?;
+            print!("{}", check::table(&rows));
+            let failed = rows.iter().filter(|r| !r.passed()).count();
+            if failed > 0 {
+                bail!("{failed} of {} expectations failed", rows.len());
+            }
+            println!("all {} expectations pass", rows.len());
+            Ok(())
+        }
+        Some(Command::Sweep {
+            scenario,
+            axes,
+            jobs,
+            out,
+        }) => {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let options = sweep::SweepOptions {
+                jobs: jobs.unwrap_or(cores),
+                out: out.unwrap_or_else(|| {
+                    Path::new("runs/sweep").join(scenario.file_stem().unwrap_or_default())
+                }),
+                exe: std::env::current_exe().context("cannot find the talus executable")?,
+            };
+            let report = sweep::sweep(&scenario, &axes, &options)?;
+            println!("{} points: {}", report.points, report.csv.display());
+            if let Some(plot) = &report.plot {
+                println!("{}", plot.display());
+            }
+            Ok(())
         }
         Some(Command::Render { rundir, render }) => {
             let outputs = render_run(&rundir, &render.options()?)?;
@@ -214,12 +308,41 @@ pub fn main() -> Result<()> {
     }
 }
 
-fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
+/// Sizes rayon's global pool, when told.
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("cannot set the thread count")?;
+    }
+    Ok(())
+}
+
+fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// `renders/<scenario name>`.
+fn default_out(path: &Path) -> PathBuf {
     let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-    let out = out.unwrap_or_else(|| Path::new("renders").join(name));
-    let outputs = run_scenario(path, text, &out, options)?;
+    Path::new("renders").join(name)
+}
+
+fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
+    let out = out.unwrap_or_else(|| default_out(path));
+    let outputs = run_scenario(path, text, &out, options, Start::New)?;
     report(&out, &outputs);
     Ok(())
+}
+
+/// Whether a run starts afresh or goes on from the checkpoint of its run folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// A new run: the run folder's earlier outputs are removed.
+    New,
+    /// Go on from the run folder's checkpoint, keeping the snapshots and frames up to it.
+    Resume,
 }
 
 /// Runs the scenario `text` (read from `path`) into the run folder `out`: its copy
@@ -230,8 +353,9 @@ pub fn run_scenario(
     text: &str,
     out: &Path,
     options: &RenderOptions,
+    start: Start,
 ) -> Result<Outputs> {
-    run_scenario_with(path, text, out, options, Renderer::new())
+    run_scenario_with(path, text, out, options, Renderer::new(), start)
 }
 
 /// [`run_scenario`] with the given renderer, or the reason there is none.
@@ -241,6 +365,7 @@ pub fn run_scenario_with(
     out: &Path,
     options: &RenderOptions,
     renderer: Result<Renderer, RenderError>,
+    start: Start,
 ) -> Result<Outputs> {
     // Parsed before anything is written, so that a bad file leaves the run folder alone.
     let scenario = Scenario::parse(path, text)?;
@@ -251,10 +376,48 @@ pub fn run_scenario_with(
             None
         }
     };
-    store::clear_snapshots(out)?;
-    clear_images(out)?;
-    vtk::prepare(out)?;
-    let mut recorder = Recorder::new(out, options.style, renderer, scenario.clone())?;
+    simulate(path, text, scenario, out, options.style, renderer, start)?.finish(&options.times)
+}
+
+/// Runs the scenario `text` (read from `path`) into the run folder `out` writing only its
+/// data: `series.csv`, `summary.json` and the snapshots (for a later `talus render`).
+pub fn run_data(path: &Path, text: &str, out: &Path, start: Start) -> Result<()> {
+    let scenario = Scenario::parse(path, text)?;
+    simulate(
+        path,
+        text,
+        scenario,
+        out,
+        FrameStyle::default(),
+        None,
+        start,
+    )
+    .map(drop)
+}
+
+/// Runs `scenario` (the `text` read from `path`) into `out` with a progress bar, recording its snapshots (and frames, with a
+/// renderer); the recorder is left to make the figures.
+fn simulate(
+    path: &Path,
+    text: &str,
+    scenario: Scenario,
+    out: &Path,
+    style: FrameStyle,
+    renderer: Option<Renderer>,
+    start: Start,
+) -> Result<Recorder> {
+    let mut recorder = match start {
+        Start::New => {
+            store::clear_snapshots(out)?;
+            clear_images(out)?;
+            vtk::prepare(out)?;
+            Recorder::new(out, style, renderer, scenario.clone())?
+        }
+        Start::Resume => {
+            let at = scenario.checkpoint_time(out)?;
+            Recorder::resume(out, style, renderer, scenario.clone(), at)?
+        }
+    };
     // Kept first, so that a killed run's snapshots can still be measured.
     store::write_atomic(&out.join(measure::SCENARIO), text.as_bytes())?;
     let bar = progress_bar(
@@ -275,15 +438,19 @@ pub fn run_scenario_with(
         ));
         recorder.record(snapshot);
     };
+    macro_rules! go {
+        ($engine:ident, $scenario:expr) => {{
+            let on_output = |s: $engine::output::RunStatus, x: &Snapshot| on_output(s.into(), x);
+            let s = match start {
+                Start::New => $engine::output::run($scenario, out, on_output),
+                Start::Resume => $engine::output::resume($scenario, out, on_output),
+            }?;
+            (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
+        }};
+    }
     let summary = match &scenario {
-        Scenario::Two(scenario) => {
-            let s = talus2d::output::run(scenario, out, |s, x| on_output(s.into(), x))?;
-            (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
-        }
-        Scenario::Three(scenario) => {
-            let s = talus3d::output::run(scenario, out, |s, x| on_output(s.into(), x))?;
-            (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
-        }
+        Scenario::Two(scenario) => go!(talus2d, scenario),
+        Scenario::Three(scenario) => go!(talus3d, scenario),
     };
     bar.finish_and_clear();
     let (grains, steps, wall, hash) = summary;
@@ -292,7 +459,10 @@ pub fn run_scenario_with(
         path.display(),
         out.display()
     );
-    recorder.finish(&options.times)
+    match recorder.error.take() {
+        Some(e) => Err(e),
+        None => Ok(recorder),
+    }
 }
 
 /// Draws the frames of the run folder `rundir` again from its snapshots, then its figures,
@@ -328,7 +498,8 @@ struct Recorder {
     stored: Vec<Stored>,
     frames: usize,
     drawing: Duration,
-    /// The first failure of [`Recorder::record`], which cannot stop the simulation.
+    /// The first failure of [`Recorder::record`], which cannot stop the simulation: returned
+    /// at its end.
     error: Option<anyhow::Error>,
 }
 
@@ -361,13 +532,45 @@ impl Recorder {
         })
     }
 
+    /// A recorder that goes on after the snapshots of `rundir` up to `time` (s), the time of
+    /// its checkpoint; the later ones, written after it by the interrupted run, are removed
+    /// with their frames.
+    fn resume(
+        rundir: &Path,
+        style: FrameStyle,
+        renderer: Option<Renderer>,
+        scenario: Scenario,
+        time: f64,
+    ) -> Result<Recorder> {
+        let mut recorder = Recorder::new(rundir, style, renderer, scenario)?;
+        for (index, path) in store::list(rundir)? {
+            let snapshot = store::read(&path)?;
+            if snapshot.time > time {
+                store::remove(&path)?;
+                store::remove(&store::frame_path(rundir, index))?;
+                continue;
+            }
+            if recorder.framing.is_none() {
+                recorder.framing = Some(Framing::new(&snapshot, &recorder.style));
+            }
+            recorder.frames += usize::from(store::frame_path(rundir, index).is_file());
+            recorder.stored.push(Stored {
+                index,
+                path,
+                time: snapshot.time,
+            });
+        }
+        Ok(recorder)
+    }
+
     /// Stores `snapshot` as the next one, draws it and writes its VTK files; a failure is kept
-    /// for [`Recorder::finish`] and ends the recording.
+    /// for [`Recorder::finish`] and ends the recording. A snapshot no later than the last one
+    /// stored (the checkpoint's, when a run resumes) is not stored again.
     fn record(&mut self, snapshot: &Snapshot) {
-        if self.error.is_some() {
+        if self.error.is_some() || self.stored.last().is_some_and(|s| snapshot.time <= s.time) {
             return;
         }
-        let index = self.stored.len() as u32;
+        let index = self.stored.last().map_or(0, |s| s.index + 1);
         let result = store::write(&self.rundir, index, snapshot)
             .and_then(|path| self.draw(index, path, snapshot))
             .and_then(|()| vtk::write(&self.rundir, &self.stored, snapshot));
@@ -402,9 +605,6 @@ impl Recorder {
 
     /// The plots, and with a renderer the figures and the movie.
     fn finish(mut self, times: &[f64]) -> Result<Outputs> {
-        if let Some(e) = self.error.take() {
-            return Err(e);
-        }
         let dir = &self.rundir;
         let mut outputs = Outputs {
             frames: self.frames,

@@ -49,6 +49,23 @@ macro_rules! observe_in {
 }
 
 impl Scenario {
+    /// The simulated time (s) of the checkpoint in `rundir`.
+    pub fn checkpoint_time(&self, rundir: &Path) -> Result<f64> {
+        let path = rundir.join(talus2d::output::CHECKPOINT);
+        Ok(match self {
+            Scenario::Two(_) => talus2d::checkpoint::Checkpoint::read(&path)?.time(),
+            Scenario::Three(_) => talus3d::checkpoint::Checkpoint::read(&path)?.time(),
+        })
+    }
+
+    /// Its `[expect]` table, checked: `(name, value, tolerance)`.
+    pub fn expectations(&self) -> Result<Vec<(&'static str, f64, f64)>> {
+        Ok(match self {
+            Scenario::Two(s) => s.expectations()?,
+            Scenario::Three(s) => s.expectations()?,
+        })
+    }
+
     /// Parses the scenario `text` (read from `path`) in the build of its `dim`.
     pub fn parse(path: &Path, text: &str) -> Result<Scenario> {
         Ok(match dim_of(path, text)? {

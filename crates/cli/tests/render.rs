@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use common::{HEAP_2D, PILE_2D, PILE_3D, setup};
 use talus_cli::figures;
 use talus_cli::frames::{ColorMode, FrameStyle, View};
-use talus_cli::{Outputs, RenderOptions, render_run, run_scenario, run_scenario_with};
+use talus_cli::{Outputs, RenderOptions, Start, render_run, run_scenario, run_scenario_with};
 use talus_render::RenderError;
 use talus_render::figure::evolution_size;
 
@@ -21,7 +21,7 @@ fn options(color: ColorMode, size: (u32, u32), view: View, times: &[f64]) -> Ren
 
 fn run(scenario: &Path, out: &Path, options: &RenderOptions) -> Outputs {
     let text = std::fs::read_to_string(scenario).unwrap();
-    run_scenario(scenario, &text, out, options).expect("the run")
+    run_scenario(scenario, &text, out, options, Start::New).expect("the run")
 }
 
 /// The numbered files `prefix_NNNNN.ext` in `dir`, sorted.
@@ -170,8 +170,15 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     assert_eq!(run(&scenario, &out, &small).figures.len(), 2);
     let text = std::fs::read_to_string(&scenario).unwrap();
     let none = Err(RenderError::NoAdapter("none in this test".into()));
-    let outputs =
-        run_scenario_with(&scenario, &text, &out, &RenderOptions::default(), none).unwrap();
+    let outputs = run_scenario_with(
+        &scenario,
+        &text,
+        &out,
+        &RenderOptions::default(),
+        none,
+        Start::New,
+    )
+    .unwrap();
     assert_eq!((outputs.frames, outputs.panels), (0, 0));
     assert!(outputs.figures.is_empty() && outputs.movie.is_none());
     assert!(!outputs.plots.is_empty());
@@ -205,7 +212,14 @@ fn render_names_a_missing_or_empty_run_folder() {
 fn a_bad_scenario_is_refused_before_the_run_folder_is_touched() {
     let (out, scenario) = setup("cli-bad", &PILE_2D.replace("dim = 2", "dim = 4"));
     let text = std::fs::read_to_string(&scenario).unwrap();
-    let error = run_scenario(&scenario, &text, &out, &RenderOptions::default()).unwrap_err();
+    let error = run_scenario(
+        &scenario,
+        &text,
+        &out,
+        &RenderOptions::default(),
+        Start::New,
+    )
+    .unwrap_err();
     assert!(format!("{error:#}").contains("dim"), "{error:#}");
     assert!(!out.exists());
 }

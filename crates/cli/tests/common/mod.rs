@@ -93,5 +93,6 @@ pub fn run_data(scenario: &Path, out: &Path) {
         "none in this test".into(),
     ));
     let options = talus_cli::RenderOptions::default();
-    talus_cli::run_scenario_with(scenario, &text, out, &options, none).expect("the run");
+    talus_cli::run_scenario_with(scenario, &text, out, &options, none, talus_cli::Start::New)
+        .expect("the run");
 }

@@ -58,7 +58,7 @@ pub fn observables(world: &World, res: &Resources) -> Observables {
             .ok()
             .map(|k| k as u32)
     };
-    let bridges: Vec<(u32, u32, Vector)> = world
+    let mut bridges: Vec<(u32, u32, Vector)> = world
         .query::<&Bridge>()
         .iter()
         .filter_map(|b| {
@@ -66,6 +66,9 @@ pub fn observables(world: &World, res: &Resources) -> Observables {
             Some(bridge_sample(&positions, i, j))
         })
         .collect();
+    // in id order, as a snapshot lists them: sums over bridges must not depend on the order
+    // in which the world happens to hold them (a resumed run holds them in another)
+    bridges.sort_unstable_by_key(|b| (b.0, b.1));
     // The grains' own masses, as a snapshot stores them, so that its measurement is the same.
     let masses = bodies.entity[..grains]
         .iter()
