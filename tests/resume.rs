@@ -81,7 +81,8 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
         assert_eq!(resumed.end.state_hash, expected.end.state_hash);
         let series = |d: &Path| std::fs::read_to_string(d.join("series.csv")).unwrap();
         assert_eq!(series(&parts), series(&whole));
-        assert_eq!(resumed.end.observables, expected.end.observables);
+        // as text, where NaN (an angle not measured) equals NaN
+        assert_eq!(format!("{:?}", resumed.end.observables), format!("{:?}", expected.end.observables));
         assert_eq!(resumed.end.grains_lost, expected.end.grains_lost);
         assert_eq!(resumed.perf.steps, expected.perf.steps);
         assert_eq!(resumed.perf.mean_iterations, expected.perf.mean_iterations);

@@ -36,7 +36,7 @@ in_both_dims! {
         app.step();
         assert_eq!(*log.lock().unwrap(), ["lift", "first", "second", "lift", "first", "second"]);
         let profiled: Vec<_> = app.resources.profile.systems.iter().map(|(n, _, calls)| (n.as_str(), *calls)).collect();
-        assert_eq!(profiled[1], ("first_probe", 2));
+        assert_eq!(profiled[2], ("first_probe", 2));
     }
 
     #[test]

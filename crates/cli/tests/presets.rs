@@ -1,0 +1,31 @@
+//! The quick presets meet their committed `[expect]` tables, each run in full: the quick 2D
+//! dry pile forms a pile whose left and right angles agree within 3 degrees, with the packing
+//! and coordination of `model.md` section 8, and the others stay where they were committed.
+//! One test per preset, so that they run side by side.
+
+use std::path::Path;
+
+use talus_cli::check::{CheckRow, check, default_scenarios, table};
+
+fn meets_its_expectations(name: &str) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios");
+    let file = dir.join(format!("{name}.toml"));
+    assert!(
+        default_scenarios(&dir).unwrap().contains(&file),
+        "{name} has no [expect] table"
+    );
+    let runs = Path::new(env!("CARGO_TARGET_TMPDIR")).join("presets");
+    let rows = check(&[file], &runs).unwrap();
+    println!("{}", table(&rows));
+    assert!(rows.iter().all(CheckRow::passed), "{}", table(&rows));
+}
+
+#[test]
+fn quick_2d_dry() {
+    meets_its_expectations("quick-2d-dry");
+}
+
+#[test]
+fn quick_2d_wet() {
+    meets_its_expectations("quick-2d-wet");
+}
