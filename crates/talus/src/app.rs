@@ -317,7 +317,7 @@ impl App {
             self.step();
             progress(self);
             let time = self.resources.clock.time;
-            if time >= at_least && !(rms_speed(self) >= settle.speed) {
+            if time >= at_least && (mass == 0.0 || rms_speed(self) < settle.speed) {
                 break;
             }
             if time >= settle.max_time {
