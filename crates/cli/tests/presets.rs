@@ -29,3 +29,13 @@ fn quick_2d_dry() {
 fn quick_2d_wet() {
     meets_its_expectations("quick-2d-wet");
 }
+
+#[test]
+fn quick_3d_dry() {
+    meets_its_expectations("quick-3d-dry");
+}
+
+#[test]
+fn quick_3d_wet() {
+    meets_its_expectations("quick-3d-wet");
+}
