@@ -1,0 +1,194 @@
+//! The collapse of a granular column released at once: runout and final height against the
+//! column's aspect ratio.
+//!
+//! For each aspect ratio `a = H0 / L0` a column of 300 grains (radii 0.4–0.6 mm, friction
+//! 0.5) of half-width `L0` is deposited between two walls on a floor and settled; at t = 0
+//! both walls are despawned and the column spreads both ways on the floor. Once the pile has
+//! come to rest (its feet and height unchanged over 0.06 s) the standard `measure` system's
+//! observables give its feet (the outermost centres of the grains in force-carrying contact,
+//! detached rolling grains left out) and its height on the axis; the initial column is
+//! measured the same way just before release. The runout is the mean of both feet's advance
+//! `L_f - L_0`. The example shows the normalised runout `(L_f - L_0) / L_0` growing with `a`
+//! and the final height `H_f / L_0` levelling off for tall columns, as in the planar
+//! experiments of Lube et al. (2005) and the simulations of Staron & Hinch (2005).
+//!
+//! Run it with `cargo run --release --example column_collapse` (about two minutes): it prints
+//! the table and writes `table.csv` and `runout_vs_aspect.png` into
+//! `runs/examples/column_collapse/`.
+
+mod common;
+
+use std::time::Instant;
+
+use common::{R_MAX, R_MIN, SETTLE, Table};
+use talus2d::math::{IDENTITY, UP, parry::shape::SharedShape, pose};
+use talus2d::measure::Observables;
+use talus2d::scenes::{Enclosure, deposit};
+use talus2d::{App, Domain, GrainSpec, Vector, WallShape};
+
+/// Grains per column.
+const GRAINS: usize = 300;
+/// The aspect ratios `H0 / L0`.
+const ASPECTS: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
+/// Packing fraction of a settled 2D deposit, to size the column for its aspect ratio.
+const PACKING: f64 = 0.82;
+/// Interval between two checks of the pile's geometry (s).
+const CHECK_EVERY: f64 = 0.02;
+/// The pile is at rest when its feet and height moved less than this (m) over three checks.
+const AT_REST: f64 = 0.05 * R_MIN;
+/// Longest collapse simulated (s).
+const MAX_TIME: f64 = 1.5;
+
+/// The half-width `L0` (m) that makes `GRAINS` grains a column of aspect ratio `aspect`:
+/// `2 L0 * aspect L0 * PACKING` is the grains' area.
+fn half_width(aspect: f64) -> f64 {
+    let r2 = (R_MIN * R_MIN + R_MIN * R_MAX + R_MAX * R_MAX) / 3.0; // mean r^2, r uniform
+    let area = GRAINS as f64 * std::f64::consts::PI * r2 / PACKING;
+    (area / (2.0 * aspect)).sqrt()
+}
+
+/// Half-length of the floor (m), past the longest runout.
+const FLOOR_HALF_LENGTH: f64 = 0.08;
+
+/// A rough floor of fixed discs of radius `R_MIN` touching in a row, their tops at height 0:
+/// discs without rolling resistance would roll on a flat floor for ever, a bumpy one stops
+/// them (as the glued grains of Staron & Hinch's base). One wall, a compound of discs.
+fn rough_floor() -> WallShape {
+    let count = (FLOOR_HALF_LENGTH / R_MIN).ceil() as i64;
+    let bumps = (-count..=count)
+        .map(|k| {
+            let centre = Vector::new(2.0 * R_MIN * k as f64, -R_MIN);
+            (pose(centre, IDENTITY), SharedShape::ball(R_MIN))
+        })
+        .collect();
+    WallShape::Shape(SharedShape::compound(bumps))
+}
+
+/// A settled column of half-width `l0` on the floor between two walls; returns the app and
+/// the walls to remove at release.
+fn column(l0: f64) -> Result<(App, talus2d::hecs::Entity), Box<dyn std::error::Error>> {
+    let (materials, sand, wall) = common::materials();
+    let mut params = common::params(1e-4);
+    // the top grain is looked for within two diameters of the axis
+    params.measure.axis_half_width = 2.0 * R_MAX;
+    params.measure.interval = CHECK_EVERY;
+    // grains that roll off the end of the floor are removed
+    params.domain = Some(Domain {
+        min: Vector::new(-FLOOR_HALF_LENGTH, -0.01),
+        max: Vector::new(FLOOR_HALF_LENGTH, 1.0),
+    });
+    let mut app = App::new(params, materials);
+    app.spawn_wall(rough_floor(), wall, Vector::ZERO, IDENTITY);
+    let enclosure = Enclosure {
+        base: Vector::ZERO,
+        width: 2.0 * l0,
+    };
+    let grains = deposit(enclosure, GRAINS, R_MIN, R_MAX, 11)
+        .ok_or("the column is narrower than a grain")?;
+    let top = grains.iter().map(|(x, r)| x.y + r).fold(0.0, f64::max);
+    // in 2D the enclosure is the pair of walls x = -l0 and x = l0
+    let sides = WallShape::Enclosure {
+        radius: l0,
+        half_height: top,
+    };
+    let sides = app.spawn_wall(sides, wall, top * UP, IDENTITY);
+    for (position, radius) in grains {
+        app.spawn_grain(GrainSpec {
+            position,
+            radius,
+            material: sand,
+            velocity: Vector::ZERO,
+        });
+    }
+    app.settle(&SETTLE, |_| {})?;
+    Ok((app, sides))
+}
+
+/// Half the distance between the feet (m): the mean extent of the pile from the axis.
+fn extent(o: &Observables) -> f64 {
+    0.5 * (o.foot_right_m - o.foot_left_m)
+}
+
+/// Steps until the pile's feet and height stop moving, or `MAX_TIME`; returns the time (s).
+fn run_to_rest(app: &mut App) -> f64 {
+    let mut history: Vec<[f64; 3]> = Vec::new();
+    let mut time = 0.0;
+    while time < MAX_TIME {
+        time += CHECK_EVERY;
+        app.run_until(time);
+        let o = &app.resources.observables;
+        history.push([o.foot_left_m, o.foot_right_m, o.height_m]);
+        if let [.., a, _, _, b] = history.as_slice()
+            && (0..3).all(|k| (a[k] - b[k]).abs() < AT_REST)
+        {
+            break;
+        }
+    }
+    time
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let out = common::out_dir("column_collapse")?;
+    let mut table = Table::new(&[
+        "aspect_ratio",
+        "aspect_measured",
+        "L0_m",
+        "H0_m",
+        "Hf_m",
+        "Lf_m",
+        "runout_m",
+        "runout_norm",
+        "Hf_over_L0",
+        "rest_time_s",
+        "wall_s",
+    ]);
+    for aspect in ASPECTS {
+        let clock = Instant::now();
+        let (mut app, sides) = column(half_width(aspect))?;
+        // the column as the measure system sees it, walls still in place
+        let before = talus2d::systems::observables(&app.world, &app.resources);
+        // the sudden release: the walls go at once, before the first step
+        app.world.despawn(sides)?;
+        let rest_time = run_to_rest(&mut app);
+        let after = app.resources.observables.clone();
+        let (l0, lf) = (extent(&before), extent(&after));
+        let (h0, hf) = (before.height_m, after.height_m);
+        let wall_s = clock.elapsed().as_secs_f64();
+        eprintln!(
+            "a = {aspect}: runout {:.2} L0 ({wall_s:.1} s)",
+            (lf - l0) / l0
+        );
+        table.push(vec![
+            aspect,
+            h0 / l0,
+            l0,
+            h0,
+            hf,
+            lf,
+            lf - l0,
+            (lf - l0) / l0,
+            hf / l0,
+            rest_time,
+            wall_s,
+        ]);
+    }
+    table.write(&out.join("table.csv"))?;
+    common::plot(
+        &out.join("runout_vs_aspect.png"),
+        "Column collapse: runout and final height",
+        "aspect ratio H0 / L0",
+        "normalised length",
+        vec![
+            (
+                "runout (Lf - L0) / L0".into(),
+                common::points(&table, "aspect_ratio", "runout_norm"),
+            ),
+            (
+                "final height Hf / L0".into(),
+                common::points(&table, "aspect_ratio", "Hf_over_L0"),
+            ),
+        ],
+    )?;
+    println!("wrote {}", out.display());
+    Ok(())
+}
