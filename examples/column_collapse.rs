@@ -1,7 +1,7 @@
 //! The collapse of a granular column released at once: runout and final height against the
 //! column's aspect ratio.
 //!
-//! For each aspect ratio `a = H0 / L0` a column of 300 grains (radii 0.4–0.6 mm, friction
+//! For each aspect ratio `a = H0 / L0` a column of 500 grains (radii 0.4–0.6 mm, friction
 //! 0.5) of half-width `L0` is deposited between two walls on a floor and settled; at t = 0
 //! both walls are despawned and the column spreads both ways on the floor. Once the pile has
 //! come to rest (its feet and height unchanged over 0.06 s) the standard `measure` system's
@@ -27,7 +27,7 @@ use talus2d::scenes::{Enclosure, deposit};
 use talus2d::{App, Domain, GrainSpec, Vector, WallShape};
 
 /// Grains per column.
-const GRAINS: usize = 300;
+const GRAINS: usize = 500;
 /// The aspect ratios `H0 / L0`.
 const ASPECTS: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
 /// Packing fraction of a settled 2D deposit, to size the column for its aspect ratio.

@@ -5,7 +5,8 @@
 //! schedule, `drum_rotation`, spins the drum up to a constant angular velocity `omega`
 //! (counter-clockwise) over 0.1 s by setting the wall's `AngularVelocity`; `nscd_solve`
 //! turns the wall's `Orientation` with it and the wall's surface velocity enters every
-//! grain–wall contact. The bed is carried up the right side until its free surface flows;
+//! grain–wall contact. The grains settle once; each speed restarts from that state (a
+//! `Checkpoint` restored into a fresh drum). The bed is carried up the right side until its free surface flows;
 //! once the drum has turned one radian the surface is sampled every 0.05 rad of rotation and
 //! its slope fitted by least squares (the highest grain top in bins one grain wide across the
 //! middle half of the drum). The example shows the dynamic angle rising with the Froude number
@@ -19,10 +20,14 @@ mod common;
 use std::time::Instant;
 
 use common::{R_MAX, R_MIN, SETTLE, Table};
+use talus2d::checkpoint::{Checkpoint, RunTotals};
 use talus2d::hecs::{Entity, World};
 use talus2d::math::{IDENTITY, parry::shape::SharedShape};
-use talus2d::scenes::{Region, random_fill};
-use talus2d::{AngularVelocity, App, Grain, GrainSpec, Position, Resources, Vector, WallShape};
+use talus2d::scenes::{FillError, Region, random_fill};
+use talus2d::{
+    AngularVelocity, App, Grain, GrainSpec, MaterialId, Position, Resources, ScheduleError, Vector,
+    WallShape,
+};
 
 /// Inner radius of the drum (m).
 const DRUM_RADIUS: f64 = 0.015;
@@ -72,22 +77,26 @@ fn circle(radius: f64, segments: usize) -> WallShape {
     WallShape::Shape(SharedShape::polyline(vertices, Some(indices)))
 }
 
-/// The drum about the origin, spun at `omega`, with grains dropped in from a loose random
-/// fill of the disc and settled.
-fn drum(omega: f64) -> Result<App, Box<dyn std::error::Error>> {
+/// The empty drum about the origin, spun at `omega` (rad/s) by the `drum_rotation` system;
+/// returns it with the grains' material.
+fn drum(omega: f64) -> Result<(App, MaterialId), ScheduleError> {
     let (mut materials, sand, wall) = common::materials();
     materials.set_friction(sand, wall, MU_WALL);
     let mut app = App::new(common::params(1e-4), materials);
     let drum = app.spawn_wall(circle(DRUM_RADIUS, SEGMENTS), wall, Vector::ZERO, IDENTITY);
     app.schedule
         .insert_after("wall_lift", "drum_rotation", drum_rotation(drum, omega))?;
-    // a loose fill of the bounding square, kept inside the drum: about half full once settled
+    Ok((app, sand))
+}
+
+/// Grains from a loose random fill of the drum's bounding square, those inside the drum
+/// kept: about half full once settled.
+fn fill(app: &mut App, sand: MaterialId) -> Result<(), FillError> {
     let region = Region {
         min: Vector::splat(-DRUM_RADIUS),
         max: Vector::splat(DRUM_RADIUS),
     };
-    let count = 450;
-    for (position, radius) in random_fill(region, count, R_MIN, R_MAX, 7)? {
+    for (position, radius) in random_fill(region, 450, R_MIN, R_MAX, 7)? {
         // the polygon's sides lie up to R (1 - cos(pi / SEGMENTS)) inside the circle
         if position.length() < DRUM_RADIUS * (1.0 - 1e-3) - radius {
             app.spawn_grain(GrainSpec {
@@ -98,8 +107,7 @@ fn drum(omega: f64) -> Result<App, Box<dyn std::error::Error>> {
             });
         }
     }
-    app.settle(&SETTLE, |_| {})?;
-    Ok(app)
+    Ok(())
 }
 
 /// The angle (degrees, positive rising to the right) of the least-squares line through the
@@ -154,9 +162,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "samples",
         "wall_s",
     ]);
+    // settle once; every speed starts from this state, restored into a drum of its own
+    let clock = Instant::now();
+    let (mut settled, sand) = drum(0.0)?;
+    fill(&mut settled, sand)?;
+    settled.settle(&SETTLE, |_| {})?;
+    let state = Checkpoint::capture(&settled, RunTotals::default());
+    eprintln!("settled ({:.1} s)", clock.elapsed().as_secs_f64());
     for omega in OMEGAS {
         let clock = Instant::now();
-        let mut app = drum(omega)?;
+        let (mut app, _) = drum(omega)?;
+        state.restore(&mut app);
         let grains = app.grain_count();
         // the time at which the drum has turned `angle` (rad), the spin-up included
         let time_at = |angle: f64| angle / omega + 0.5 * SPIN_UP;
@@ -180,15 +196,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ]);
     }
     table.write(&out.join("table.csv"))?;
+    // the band the surface angle fluctuates in: avalanches at low speed, a steady flow above
+    let spread = |sign: f64| -> Vec<(f64, f64)> {
+        let std = table.column("angle_std_deg");
+        common::points(&table, "omega_rad_s", "angle_mean_deg")
+            .into_iter()
+            .zip(std)
+            .map(|((w, a), s)| (w, a + sign * s))
+            .collect()
+    };
     common::plot(
         &out.join("angle_vs_speed.png"),
         "Rotating drum: dynamic angle of repose",
         "angular velocity (rad/s)",
         "angle of the free surface (deg)",
-        vec![(
-            "surface fit, mean of the samples".into(),
-            common::points(&table, "omega_rad_s", "angle_mean_deg"),
-        )],
+        vec![
+            (
+                "surface fit, mean of the samples".into(),
+                common::points(&table, "omega_rad_s", "angle_mean_deg"),
+            ),
+            ("mean + std".into(), spread(1.0)),
+            ("mean - std".into(), spread(-1.0)),
+        ],
     )?;
     println!("wrote {}", out.display());
     Ok(())
