@@ -12,7 +12,7 @@
 //! and the final height `H_f / L_0` levelling off for tall columns, as in the planar
 //! experiments of Lube et al. (2005) and the simulations of Staron & Hinch (2005).
 //!
-//! Run it with `cargo run --release --example column_collapse` (about two minutes): it prints
+//! Run it with `cargo run --release --example column_collapse` (about half a minute): it prints
 //! the table and writes `table.csv` and `runout_vs_aspect.png` into
 //! `runs/examples/column_collapse/`.
 

@@ -1,19 +1,22 @@
 //! A rotating drum: the dynamic angle of repose against the rotation speed.
 //!
-//! About 350 grains (radii 0.4–0.6 mm, friction 0.5) half fill a vertical drum of radius
-//! 15 mm: a closed polyline of 120 segments, a wall like any other. A system added to the
-//! schedule, `drum_rotation`, spins the drum up to a constant angular velocity `omega`
-//! (counter-clockwise) over 0.1 s by setting the wall's `AngularVelocity`; `nscd_solve`
-//! turns the wall's `Orientation` with it and the wall's surface velocity enters every
-//! grain–wall contact. The grains settle once; each speed restarts from that state (a
-//! `Checkpoint` restored into a fresh drum). The bed is carried up the right side until its free surface flows;
-//! once the drum has turned one radian the surface is sampled every 0.05 rad of rotation and
-//! its slope fitted by least squares (the highest grain top in bins one grain wide across the
-//! middle half of the drum). The example shows the dynamic angle rising with the Froude number
-//! `Fr = omega^2 R / g`, from the rolling regime towards cascading.
+//! 340 grains (radii 0.4–0.6 mm, friction 0.5 between grains, 0.8 on the drum) half fill a
+//! vertical drum of radius 15 mm: a closed polyline of 120 segments, a wall like any other.
+//! A system added to the schedule, `drum_rotation`, spins the drum up to a constant angular
+//! velocity `omega` (counter-clockwise) over 0.1 s by setting the wall's `AngularVelocity`;
+//! `nscd_solve` turns the wall's `Orientation` with it and the wall's surface velocity
+//! enters every grain–wall contact. The grains settle once, and each speed restarts from
+//! that state (a `Checkpoint` restored into a fresh drum). The bed is carried up the right
+//! side until its free surface flows; once the drum has turned one radian the surface is
+//! sampled every 0.05 rad of rotation and its slope fitted by least squares (the highest
+//! grain top in bins one grain wide across the middle half of the drum).
 //!
-//! Run it with `cargo run --release --example rotating_drum` (about two minutes): it prints
-//! the table and writes `table.csv` and `angle_vs_speed.png` into `runs/examples/rotating_drum/`.
+//! The example shows the dynamic angle rising with the Froude number `Fr = omega^2 R / g`
+//! (1 to 8 rad/s: Fr from 1.5e-3 to 0.1), from the rolling regime, where the surface
+//! fluctuates with avalanches, to cascading, where it steepens and curves.
+//!
+//! Run it with `cargo run --release --example rotating_drum` (about a minute): it prints the
+//! table and writes `table.csv` and `angle_vs_speed.png` into `runs/examples/rotating_drum/`.
 
 mod common;
 
@@ -43,9 +46,9 @@ const TRANSIENT: f64 = 1.0;
 /// Rotation between two samples of the surface (rad).
 const SAMPLE_EVERY: f64 = 0.05;
 /// Samples per speed.
-const SAMPLES: usize = 20;
+const SAMPLES: usize = 40;
 /// The rotation speeds (rad/s).
-const OMEGAS: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
+const OMEGAS: [f64; 4] = [1.0, 2.0, 4.0, 8.0];
 
 /// The system that drives the drum: its angular velocity ramps up linearly to `omega` (rad/s)
 /// over [`SPIN_UP`], and is zero while the deposit settles. Walls are kinematic, so the
