@@ -2,18 +2,22 @@
 //! column's aspect ratio.
 //!
 //! For each aspect ratio `a = H0 / L0` a column of 500 grains (radii 0.4–0.6 mm, friction
-//! 0.5) of half-width `L0` is deposited between two walls on a floor and settled; at t = 0
-//! both walls are despawned and the column spreads both ways on the floor. Once the pile has
-//! come to rest (its feet and height unchanged over 0.06 s) the standard `measure` system's
-//! observables give its feet (the outermost centres of the grains in force-carrying contact,
-//! detached rolling grains left out) and its height on the axis; the initial column is
-//! measured the same way just before release. The runout is the mean of both feet's advance
-//! `L_f - L_0`. The example shows the normalised runout `(L_f - L_0) / L_0` growing with `a`
-//! and the final height `H_f / L_0` levelling off for tall columns, as in the planar
-//! experiments of Lube et al. (2005) and the simulations of Staron & Hinch (2005).
+//! 0.5) of half-width `L0` is deposited between two walls on a rough floor (a row of fixed
+//! discs, as the glued grains of Staron & Hinch's base: discs without rolling resistance
+//! would roll on a flat floor for ever) and settled; at t = 0 both walls are despawned and the
+//! column spreads both ways. Once the pile has come to rest (its feet and height unchanged
+//! over 0.06 s) the standard `measure` system's observables give its feet (the outermost
+//! centres of the grains in force-carrying contact, detached rolling grains left out) and its
+//! height on the axis; the initial column is measured the same way just before release. The
+//! runout is the mean of both feet's advance, `L_f - L_0`.
 //!
-//! Run it with `cargo run --release --example column_collapse` (about half a minute): it prints
-//! the table and writes `table.csv` and `runout_vs_aspect.png` into
+//! The example shows the normalised runout `(L_f - L_0) / L_0` growing with `a`, and the top
+//! of a squat column (`a` = 0.5) left in place while a tall one ends at a fraction of its
+//! height, as in the planar experiments of Lube et al. (2005) and the simulations of Staron &
+//! Hinch (2005).
+//!
+//! Run it with `cargo run --release --example column_collapse` (about half a minute): it
+//! prints the table and writes `table.csv` and `runout_vs_aspect.png` into
 //! `runs/examples/column_collapse/`.
 
 mod common;
@@ -38,6 +42,8 @@ const CHECK_EVERY: f64 = 0.02;
 const AT_REST: f64 = 0.05 * R_MIN;
 /// Longest collapse simulated (s).
 const MAX_TIME: f64 = 1.5;
+/// Half-length of the floor (m), past the longest runout.
+const FLOOR_HALF_LENGTH: f64 = 0.08;
 
 /// The half-width `L0` (m) that makes `GRAINS` grains a column of aspect ratio `aspect`:
 /// `2 L0 * aspect L0 * PACKING` is the grains' area.
@@ -46,9 +52,6 @@ fn half_width(aspect: f64) -> f64 {
     let area = GRAINS as f64 * std::f64::consts::PI * r2 / PACKING;
     (area / (2.0 * aspect)).sqrt()
 }
-
-/// Half-length of the floor (m), past the longest runout.
-const FLOOR_HALF_LENGTH: f64 = 0.08;
 
 /// A rough floor of fixed discs of radius `R_MIN` touching in a row, their tops at height 0:
 /// discs without rolling resistance would roll on a flat floor for ever, a bumpy one stops
@@ -109,8 +112,9 @@ fn extent(o: &Observables) -> f64 {
     0.5 * (o.foot_right_m - o.foot_left_m)
 }
 
-/// Steps until the pile's feet and height stop moving, or `MAX_TIME`; returns the time (s).
-fn run_to_rest(app: &mut App) -> f64 {
+/// Steps until the pile's feet and height stop moving, or `MAX_TIME`; returns the time (s)
+/// and whether the pile came to rest.
+fn run_to_rest(app: &mut App) -> (f64, bool) {
     let mut history: Vec<[f64; 3]> = Vec::new();
     let mut time = 0.0;
     while time < MAX_TIME {
@@ -121,10 +125,10 @@ fn run_to_rest(app: &mut App) -> f64 {
         if let [.., a, _, _, b] = history.as_slice()
             && (0..3).all(|k| (a[k] - b[k]).abs() < AT_REST)
         {
-            break;
+            return (time, true);
         }
     }
-    time
+    (time, false)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -149,7 +153,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let before = talus2d::systems::observables(&app.world, &app.resources);
         // the sudden release: the walls go at once, before the first step
         app.world.despawn(sides)?;
-        let rest_time = run_to_rest(&mut app);
+        let (rest_time, at_rest) = run_to_rest(&mut app);
+        if !at_rest {
+            eprintln!("a = {aspect}: the pile still moves after {rest_time} s, measured as it is");
+        }
         let after = app.resources.observables.clone();
         let (l0, lf) = (extent(&before), extent(&after));
         let (h0, hf) = (before.height_m, after.height_m);
