@@ -98,6 +98,23 @@ pub fn ang_norm2(w: AngVector) -> f64 {
     w.length_squared()
 }
 
+/// The part of the relative angular velocity `w` that rolls on a contact of normal `n`: all
+/// of it in 2D (the spin is normal to the plane), the part perpendicular to `n` in 3D (the
+/// twist about `n` is not rolling).
+#[cfg(feature = "dim2")]
+#[inline(always)]
+pub fn rolling_part(w: AngVector, _n: Vector) -> AngVector {
+    w
+}
+/// The part of the relative angular velocity `w` that rolls on a contact of normal `n`: all
+/// of it in 2D (the spin is normal to the plane), the part perpendicular to `n` in 3D (the
+/// twist about `n` is not rolling).
+#[cfg(feature = "dim3")]
+#[inline(always)]
+pub fn rolling_part(w: AngVector, n: Vector) -> AngVector {
+    w - w.dot(n) * n
+}
+
 /// The orientation after turning at angular velocity `w` for a time `dt`.
 #[cfg(feature = "dim2")]
 pub fn rotate(q: Rotation, w: AngVector, dt: f64) -> Rotation {

@@ -1,8 +1,8 @@
 //! Scenario files in TOML: what to simulate, read with every key checked.
 //!
 //! Unknown keys, missing keys and wrong types are refused by the parser; values out of range
-//! (a zero radius, `dt <= 0`, negative friction, NaN, grains overlapping a wall) by
-//! [`Scenario::build`]. Every error names the file and the key.
+//! (a zero radius, `dt <= 0`, negative friction or rolling resistance, NaN, grains overlapping
+//! a wall) by [`Scenario::build`]. Every error names the file and the key.
 
 use crate::app::{App, GrainSpec};
 use crate::capillary::{BridgeVolume, CapillaryParams};
@@ -74,6 +74,10 @@ pub struct Scenario {
     pub friction: Vec<FrictionSpec>,
     /// The Coulomb coefficient of pairs not listed in `friction`.
     pub default_friction: f64,
+    /// The rolling-resistance coefficient of pairs not listed in `friction` or listed without
+    /// `mu_r`. Default 0: no rolling resistance, the paper's model.
+    #[serde(default)]
+    pub default_rolling_resistance: f64,
     /// The walls.
     #[serde(default, rename = "wall")]
     pub walls: Vec<WallSpec>,
@@ -106,7 +110,7 @@ pub struct MaterialSpec {
     pub density: f64,
 }
 
-/// The friction coefficient of a pair of materials.
+/// The friction coefficients of a pair of materials.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrictionSpec {
@@ -114,6 +118,10 @@ pub struct FrictionSpec {
     pub between: [String; 2],
     /// The (dimensionless) Coulomb coefficient.
     pub mu: f64,
+    /// The (dimensionless) rolling-resistance coefficient: the rolling moment is bounded by
+    /// `mu_r r_eff` times the normal impulse. Default `default_rolling_resistance`.
+    #[serde(default)]
+    pub mu_r: Option<f64>,
 }
 
 /// A kinematic wall.
@@ -479,6 +487,10 @@ impl Scenario {
     /// The material table.
     pub fn materials(&self) -> Result<MaterialTable, ScenarioError> {
         self.non_negative("default_friction", self.default_friction)?;
+        self.non_negative(
+            "default_rolling_resistance",
+            self.default_rolling_resistance,
+        )?;
         let mut table = MaterialTable::default();
         for (k, m) in self.materials.iter().enumerate() {
             if table.id(&m.name).is_some() {
@@ -490,12 +502,22 @@ impl Scenario {
             self.positive(&format!("material[{k}].density"), m.density)?;
             table.add(&m.name, m.density, self.default_friction);
         }
+        let n = table.names().len() as MaterialId;
+        for a in 0..n {
+            for b in a..n {
+                table.set_rolling_resistance(a, b, self.default_rolling_resistance);
+            }
+        }
         for (k, f) in self.friction.iter().enumerate() {
             let key = format!("friction[{k}]");
             let a = self.material(&format!("{key}.between"), &table, &f.between[0])?;
             let b = self.material(&format!("{key}.between"), &table, &f.between[1])?;
             self.non_negative(&format!("{key}.mu"), f.mu)?;
             table.set_friction(a, b, f.mu);
+            if let Some(mu_r) = f.mu_r {
+                self.non_negative(&format!("{key}.mu_r"), mu_r)?;
+                table.set_rolling_resistance(a, b, mu_r);
+            }
         }
         Ok(table)
     }

@@ -1,16 +1,19 @@
 //! A contact of the step, prepared for the NLGS: geometry, Delassus diagonal and impulses.
 
 use super::BodyVelocity;
-use crate::math::{Vector, spin};
+use crate::math::{AngVector, Vector, ang_norm2, spin};
 use rustc_hash::FxHashMap;
 
-/// Normal and tangential impulses of a contact (N s).
+/// Normal and tangential impulses (N s) and rolling impulse-moment (N m s) of a contact.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Impulse {
     /// Normal impulse, positive when pushing the bodies apart.
     pub r_n: f64,
     /// Tangential impulse (a vector in the tangent plane; in 2D along `perp(n)`).
     pub r_t: Vector,
+    /// Rolling impulse-moment on `j` (its opposite on `i`), perpendicular to `n` in 3D; zero
+    /// without rolling resistance.
+    pub m_r: AngVector,
 }
 
 /// Impulses of the previous step by [`pair_key`], to warm-start the next one.
@@ -49,6 +52,16 @@ pub struct Contact {
     pub mu: f64,
     /// Cohesive impulse (N s, <= 0): the capillary attraction over the step, 0 when dry.
     pub r_c: f64,
+    /// `mu_r r_eff` (m): the rolling moment is bounded by this times `r_n - r_c`. Zero
+    /// without rolling resistance, or when neither body can turn; the solver then skips the
+    /// rolling part.
+    pub mu_r_eff: f64,
+    /// The effective rolling radius (m): `r_i r_j / (r_i + r_j)` for two grains, the grain's
+    /// radius against a wall.
+    pub r_eff: f64,
+    /// `1 / W_rr = 1 / (1/J_i + 1/J_j)`: the impulse-moment that changes the relative angular
+    /// velocity by 1 rad/s (0 when neither body can turn).
+    pub inv_w_rr: f64,
     /// The impulse: warm start, then the solver's iterate.
     pub impulse: Impulse,
     /// Warm-start key of the pair.
@@ -62,5 +75,19 @@ impl Contact {
     pub fn relative_velocity(&self, vel: &[BodyVelocity]) -> Vector {
         let (bi, bj) = (vel[self.i as usize], vel[self.j as usize]);
         (bj.v + spin(bj.w, self.a_j)) - (bi.v + spin(bi.w, self.a_i))
+    }
+
+    /// The squared size of the impulse (N^2 s^2), for the solver's residual: the rolling
+    /// moment counts as the impulse `m_r / r_eff`, the one that makes it at the contact's
+    /// rolling radius.
+    #[inline(always)]
+    pub fn impulse_norm2(&self) -> f64 {
+        let Impulse { r_n, r_t, m_r } = self.impulse;
+        let r2 = r_n * r_n + r_t.length_squared();
+        if self.mu_r_eff > 0.0 {
+            r2 + ang_norm2(m_r) / (self.r_eff * self.r_eff)
+        } else {
+            r2
+        }
     }
 }

@@ -12,11 +12,20 @@
 //!             => r_t^+ = proj_{|.| <= mu (r_n^+ - r_c)} (r_t - u_t / W_tt)
 //! ```
 //!
+//! With rolling resistance (`mu_r > 0`, `model.md` section 3), the rolling impulse-moment
+//! `m_r` follows, with the relative angular velocity `w = w_j - w_i` the normal and tangential
+//! parts leave (in 3D its part perpendicular to `n`: twisting is free) and
+//! `W_rr = 1/J_i + 1/J_j`:
+//!
+//! ```text
+//! rolling:    m_r^+ = proj_{|.| <= mu_r r_eff (r_n^+ - r_c)} (m_r - w / W_rr)
+//! ```
+//!
 //! Each update applies the impulse change to both bodies at once (walls have zero inverse
 //! mass, so they need no branch).
 
 use super::{Contact, SolverBodies};
-use crate::math::cross;
+use crate::math::{AngVector, ang_norm2, cross, rolling_part};
 
 /// When the sweeps stop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +65,9 @@ pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
     for c in contacts {
         let p = c.impulse.r_n * c.n + c.impulse.r_t;
         push(bodies, c, p);
+        if c.mu_r_eff > 0.0 {
+            push_moment(bodies, c, c.impulse.m_r);
+        }
     }
 }
 
@@ -87,7 +99,7 @@ fn sweep(
         let (mut sum_dr2, mut sum_r2, mut max_dr2, mut max_r2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for c in contacts.iter_mut() {
             let (dr2, _) = update(bodies, c);
-            let r2 = c.impulse.r_n * c.impulse.r_n + c.impulse.r_t.length_squared();
+            let r2 = c.impulse_norm2();
             sum_dr2 += dr2;
             sum_r2 += r2;
             max_dr2 = max_dr2.max(dr2);
@@ -198,8 +210,9 @@ impl ContactsOfGrains {
     }
 }
 
-/// The local Signorini–Coulomb update of one contact; returns the squared changes of the
-/// impulse and of the contact's own relative velocity `W_aa dr`.
+/// The local Signorini–Coulomb update of one contact, then its rolling resistance if any;
+/// returns the squared changes of the impulse (as [`Contact::impulse_norm2`] counts it) and
+/// of the contact's own relative velocity `W_aa dr` (the rolling part as `r_eff W_rr dm_r`).
 #[inline]
 fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
     let u = c.relative_velocity(&bodies.vel);
@@ -210,20 +223,38 @@ fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
     let r_n = (old.r_n - (u_n + c.bias) * c.inv_w_nn).max(c.r_c);
     // r_t^+ = proj_{|.| <= mu (r_n - r_c)} (r_t - u_t / W_tt)
     let trial = old.r_t - u_t * c.inv_w_tt;
-    let bound = c.mu * (r_n - c.r_c);
-    let length = trial.length();
-    let r_t = if length > bound {
-        trial * (bound / length)
-    } else {
-        trial
-    };
+    let r_t = project(trial, trial.length(), c.mu * (r_n - c.r_c));
     c.impulse.r_n = r_n;
     c.impulse.r_t = r_t;
     let (dr_n, dr_t) = (r_n - old.r_n, r_t - old.r_t);
     let dp = dr_n * c.n + dr_t;
     push(bodies, c, dp);
-    let du2 = (dr_n / c.inv_w_nn).powi(2) + dr_t.length_squared() / (c.inv_w_tt * c.inv_w_tt);
-    (dp.length_squared(), du2)
+    let mut du2 = (dr_n / c.inv_w_nn).powi(2) + dr_t.length_squared() / (c.inv_w_tt * c.inv_w_tt);
+    let mut dr2 = dp.length_squared();
+    if c.mu_r_eff > 0.0 {
+        // m_r^+ = proj_{|.| <= mu_r r_eff (r_n - r_c)} (m_r - w / W_rr), with the angular
+        // velocities the push above left: a Gauss–Seidel step within the contact
+        let (w_i, w_j) = (bodies.vel[c.i as usize].w, bodies.vel[c.j as usize].w);
+        let trial = old.m_r - rolling_part(w_j - w_i, c.n) * c.inv_w_rr;
+        let m_r = project(trial, ang_norm2(trial).sqrt(), c.mu_r_eff * (r_n - c.r_c));
+        let dm = m_r - old.m_r;
+        c.impulse.m_r = m_r;
+        push_moment(bodies, c, dm);
+        let dm2 = ang_norm2(dm);
+        dr2 += dm2 / (c.r_eff * c.r_eff);
+        du2 += dm2 * (c.r_eff / c.inv_w_rr).powi(2);
+    }
+    (dr2, du2)
+}
+
+/// `trial`, of length `length`, projected on the ball of radius `bound`.
+#[inline(always)]
+fn project<T: std::ops::Mul<f64, Output = T>>(trial: T, length: f64, bound: f64) -> T {
+    if length > bound {
+        trial * (bound / length)
+    } else {
+        trial
+    }
 }
 
 /// Applies the impulse `p` to body `j` and its opposite to body `i`.
@@ -236,4 +267,12 @@ fn push(bodies: &mut SolverBodies, c: &Contact, p: crate::Vector) {
     bodies.vel[j].w += jj * cross(c.a_j, p);
     bodies.vel[i].v -= mi * p;
     bodies.vel[i].w -= ji * cross(c.a_i, p);
+}
+
+/// Applies the impulse-moment `m` to body `j` and its opposite to body `i`.
+#[inline(always)]
+fn push_moment(bodies: &mut SolverBodies, c: &Contact, m: AngVector) {
+    let (i, j) = (c.i as usize, c.j as usize);
+    bodies.vel[j].w += bodies.inv_inertia[j] * m;
+    bodies.vel[i].w -= bodies.inv_inertia[i] * m;
 }

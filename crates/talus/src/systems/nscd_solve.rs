@@ -12,7 +12,7 @@
 
 use crate::components::{AngularVelocity, Orientation, Position, Velocity};
 use crate::materials::MaterialTable;
-use crate::math::{Vector, pose, rotate};
+use crate::math::{ANG_ZERO, Vector, pose, rolling_part, rotate};
 use crate::params::Params;
 use crate::resources::{Resources, StepStats};
 use crate::solver::{BodyVelocity, Contact, Impulse, SolverBodies, WarmStart, pair_key, solve};
@@ -104,6 +104,7 @@ fn push_out(
                 bias: gap.max(-limit) / dt,
                 mu: 0.0,
                 r_c: 0.0,
+                mu_r_eff: 0.0,
                 impulse: Impulse::default(),
                 ..*c
             })
@@ -143,26 +144,43 @@ fn prepare<'a>(
     candidates.iter().filter_map(move |&[i, j]| {
         let (iu, ju) = (i as usize, j as usize);
         let r_j = bodies.radius[ju];
-        let (n, gap, a_i) = if iu < bodies.grains {
+        let (n, gap, a_i, r_eff) = if iu < bodies.grains {
             let x_ij = x_mid[ju] - x_mid[iu];
             let d = x_ij.length();
             let r_i = bodies.radius[iu];
-            (x_ij / d, d - r_i - r_j, r_i * x_ij / d)
+            (
+                x_ij / d,
+                d - r_i - r_j,
+                r_i * x_ij / d,
+                r_i * r_j / (r_i + r_j),
+            )
         } else {
             let k = iu - bodies.grains;
             let wc = bodies.walls[k].0.contact(&wall_poses[k], x_mid[ju], r_j)?;
-            (wc.normal, wc.gap, wc.point - x_mid[iu])
+            (wc.normal, wc.gap, wc.point - x_mid[iu], r_j)
         };
         let a_j = -r_j * n;
         let (im, ij) = (&bodies.inv_mass, &bodies.inv_inertia);
         let w_nn = im[iu] + im[ju];
         let w_tt = w_nn + a_i.length_squared() * ij[iu] + a_j.length_squared() * ij[ju];
+        let (ma, mb) = (bodies.material[iu], bodies.material[ju]);
+        let w_rr = ij[iu] + ij[ju];
+        // nothing to resist when neither body can turn
+        let (mu_r_eff, inv_w_rr) = match materials.rolling_resistance(ma, mb) {
+            mu_r if mu_r > 0.0 && w_rr > 0.0 => (mu_r * r_eff, 1.0 / w_rr),
+            _ => (0.0, 0.0),
+        };
         let key = pair_key(bodies.id[iu], bodies.id[ju]);
         let impulse = warm_start
             .get(&key)
             .map_or(Impulse::default(), |w| Impulse {
                 r_n: w.r_n,
                 r_t: w.r_t - w.r_t.dot(n) * n,
+                m_r: if mu_r_eff > 0.0 {
+                    rolling_part(w.m_r, n)
+                } else {
+                    ANG_ZERO
+                },
             });
         let mut contact = Contact {
             i,
@@ -174,8 +192,11 @@ fn prepare<'a>(
             bias: 0.0,
             inv_w_nn: 1.0 / w_nn,
             inv_w_tt: 1.0 / w_tt,
-            mu: materials.friction(bodies.material[iu], bodies.material[ju]),
+            mu: materials.friction(ma, mb),
             r_c: cohesion.get(&key).copied().unwrap_or(0.0),
+            mu_r_eff,
+            r_eff,
+            inv_w_rr,
             impulse,
             key,
         };
