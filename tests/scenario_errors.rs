@@ -161,3 +161,16 @@ fn expect_table_is_read_and_checked() {
         Scenario::parse(&negative, Path::new("bad.toml")).and_then(|s| s.build().map(|_| ()));
     assert_names(&error.unwrap_err().to_string(), "expect.height_m.tol");
 }
+
+#[test]
+fn negative_rolling_resistance_is_refused() {
+    let default = "default_friction = 0.4\ndefault_rolling_resistance = -0.1";
+    assert_names(
+        &error_of("default_friction = 0.4", default),
+        "default_rolling_resistance",
+    );
+    let pair = "[[friction]]\nbetween = [\"sand\", \"sand\"]\nmu = 0.4\nmu_r = -0.5\n\n[[wall]]";
+    assert_names(&error_of("[[wall]]", pair), "friction[0].mu_r");
+    let nan = "[[friction]]\nbetween = [\"sand\", \"sand\"]\nmu = 0.4\nmu_r = nan\n\n[[wall]]";
+    assert_names(&error_of("[[wall]]", nan), "friction[0].mu_r");
+}
