@@ -91,7 +91,8 @@ enum Command {
         /// The scenario (TOML).
         scenario: PathBuf,
         /// A key and its values, KEY=v1,v2,...: a dotted path into the scenario
-        /// (`solver.tol`, `friction.0.mu`) or an alias (`mu` for `default_friction`).
+        /// (`solver.tol`, `friction.0.mu`) or an alias (`mu` for `default_friction`, `mu_r`
+        /// for `default_rolling_resistance`).
         /// Repeat for a grid.
         #[arg(long = "set", required = true, value_name = "KEY=V1,V2,...",
               value_parser = sweep::Axis::parse)]

@@ -17,7 +17,10 @@ use crate::Scenario;
 use crate::check::{number, read_final};
 
 /// Short names of keys for `--set`: `(alias, dotted path)`.
-pub const ALIASES: &[(&str, &str)] = &[("mu", "default_friction")];
+pub const ALIASES: &[(&str, &str)] = &[
+    ("mu", "default_friction"),
+    ("mu_r", "default_rolling_resistance"),
+];
 
 /// The `final.*` values of `sweep.csv`, after the swept keys.
 const COLUMNS: [&str; 7] = [
@@ -462,6 +465,21 @@ mod tests {
         assert_eq!(doc["solver"]["tol"], Value::Float(1e-3));
         assert!(set(&mut doc, "wall.1.x", &Value::Float(2.0)).is_err());
         assert!(set(&mut doc, "mu.x", &Value::Float(2.0)).is_err());
+    }
+
+    #[test]
+    fn mu_r_adds_the_rolling_resistance_to_a_scenario_without_it() {
+        let scenario = Path::new("dry.toml");
+        let text = "dim = 2\nduration = 0.01\ndt = 1e-4\noutput_interval = 0.005\n\
+                    default_friction = 0.4\n[[material]]\nname = \"sand\"\ndensity = 2650.0\n";
+        let base: Value = toml::from_str(text).unwrap();
+        let axis = Axis::parse("mu_r=0.1").unwrap();
+        assert_eq!(axis.path, "default_rolling_resistance");
+        let point = point_text(scenario, &base, &[(&axis, &axis.values[0])]).unwrap();
+        assert!(
+            point.contains("default_rolling_resistance = 0.1"),
+            "{point}"
+        );
     }
 
     #[test]
