@@ -33,10 +33,11 @@ pub enum Tolerance {
     /// The relative change of the impulses over a sweep is below this, in both the
     /// quadratic-mean and the max norm (`model.md` section 4, LMGC90's criterion).
     Impulse(f64),
-    /// Contacts are solved from a queue (MigFlow's NLGS): a contact whose update corrects
-    /// its relative velocity by more than `tol / dt`, i.e. moves its end-of-step gap by more
-    /// than `tol` metres, queues the other contacts of its two grains; the solve ends when
-    /// the queue is empty, so that work goes where the contacts still change.
+    /// Only the active contacts are solved (the rule of MigFlow's queue-driven NLGS): a
+    /// contact whose update corrects its relative velocity by more than `tol / dt`, i.e.
+    /// moves its end-of-step gap by more than `tol` metres, wakes the other contacts of its
+    /// two grains; the solve ends when no contact is awake, so that work goes where the
+    /// contacts still change.
     Displacement {
         /// Largest gap change (m).
         tol: f64,
@@ -48,7 +49,8 @@ pub enum Tolerance {
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveReport {
-    /// Sweeps done; for the queue, contact updates over the number of contacts, rounded up.
+    /// Sweeps done; for the active set, contact updates over the number of contacts, rounded
+    /// up.
     pub iterations: u32,
     /// Relative quadratic change of the impulses over the last sweep.
     pub residual: f64,
@@ -82,7 +84,7 @@ pub fn solve(
     apply_impulses(bodies, contacts);
     match tolerance {
         Tolerance::Impulse(tol) => sweep(bodies, contacts, tol, max_iter),
-        Tolerance::Displacement { tol, dt } => queue(bodies, contacts, tol, dt, max_iter),
+        Tolerance::Displacement { tol, dt } => active_set(bodies, contacts, tol, dt, max_iter),
     }
 }
 
@@ -119,10 +121,12 @@ fn sweep(
     report
 }
 
-/// Solves contacts from a first-in first-out queue, all of them in order at first; an
-/// update that moves the contact's end-of-step gap by more than `tol` (m) queues the other
-/// contacts of its grains (walls are not moved by impulses, so their contacts are not).
-fn queue(
+/// Sweeps the contacts in order, solving only the active ones: all of them at first, then
+/// those of a grain moved by an update that changed its contact's end-of-step gap by more
+/// than `tol` (m) (walls are not moved by impulses, so their contacts are not woken). Work
+/// goes where the contacts still change, as with MigFlow's queue, and the sweeps keep the
+/// memory order of the contacts. Ends when a sweep wakes no contact.
+fn active_set(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
     tol: f64,
@@ -131,32 +135,29 @@ fn queue(
 ) -> SolveReport {
     let m = contacts.len();
     let neighbours = ContactsOfGrains::new(bodies.grains, contacts);
-    let mut queued = vec![true; m];
+    let mut active = vec![true; m];
     let mut last_du2 = vec![0.0f64; m];
-    let mut queue: std::collections::VecDeque<u32> = (0..m as u32).collect();
-    let budget = u64::from(max_iter) * m as u64;
-    let mut updates = 0u64;
     let tol2 = (tol / dt).powi(2);
-    while let Some(k) = queue.pop_front() {
-        if updates == budget {
-            queue.push_front(k);
-            break;
-        }
-        updates += 1;
-        let k = k as usize;
-        queued[k] = false;
-        let (_, du2) = update(bodies, &mut contacts[k]);
-        last_du2[k] = du2;
-        if du2 > tol2 {
-            let c = &contacts[k];
-            for &other in neighbours.of(c.i).iter().chain(neighbours.of(c.j)) {
-                let o = other as usize;
-                if o != k && !queued[o] {
-                    queued[o] = true;
-                    queue.push_back(other);
+    let (mut updates, mut sweeps, mut woken) = (0u64, 0u32, true);
+    while woken && sweeps < max_iter {
+        woken = false;
+        for k in 0..m {
+            if !active[k] {
+                continue;
+            }
+            active[k] = false;
+            updates += 1;
+            let (_, du2) = update(bodies, &mut contacts[k]);
+            last_du2[k] = du2;
+            if du2 > tol2 {
+                woken = true;
+                let c = &contacts[k];
+                for &other in neighbours.of(c.i).iter().chain(neighbours.of(c.j)) {
+                    active[other as usize] = other as usize != k;
                 }
             }
         }
+        sweeps += 1;
     }
     let max_du2 = last_du2.iter().copied().fold(0.0, f64::max);
     SolveReport {
@@ -164,7 +165,7 @@ fn queue(
         residual: 0.0,
         residual_max: 0.0,
         displacement: dt * max_du2.sqrt(),
-        converged: queue.is_empty(),
+        converged: !woken,
     }
 }
 
