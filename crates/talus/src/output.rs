@@ -187,7 +187,6 @@ fn run_from(
         steps: app.resources.clock.step,
         settling: app.resources.settling,
     };
-    let settle_started = Instant::now();
     let mut totals = match &checkpoint {
         Some(checkpoint) => {
             checkpoint.restore(&mut app);
@@ -208,11 +207,6 @@ fn run_from(
         },
     };
     let started = Instant::now();
-    if let Some(settle) = &mut totals.settle
-        && checkpoint.is_none()
-    {
-        settle.wall_s = (started - settle_started).as_secs_f64();
-    }
     let mut series = std::io::BufWriter::new(
         open_series(&series_path, checkpoint.as_ref().map(Checkpoint::time))
             .map_err(io(&series_path))?,
@@ -319,6 +313,7 @@ fn settle_deposit(
     settle: &crate::SettleParams,
     progress: impl FnMut(&App),
 ) -> Result<SettleSummary, RunError> {
+    let started = Instant::now();
     let settled = app
         .settle(settle, progress)
         .map_err(|source| RunError::Settle {
@@ -329,7 +324,7 @@ fn settle_deposit(
         time_s: settled.time,
         steps: settled.steps,
         rms_speed_m_s: settled.speed,
-        wall_s: 0.0,
+        wall_s: started.elapsed().as_secs_f64(),
     })
 }
 

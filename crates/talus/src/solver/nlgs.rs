@@ -56,8 +56,6 @@ pub struct SolveReport {
     pub residual: f64,
     /// Relative max-norm change of the impulses over the last sweep.
     pub residual_max: f64,
-    /// Largest displacement correction (m) of a contact in its last update.
-    pub displacement: f64,
     /// Whether the residuals fell below the tolerance.
     pub converged: bool,
 }
@@ -136,7 +134,6 @@ fn active_set(
     let m = contacts.len();
     let neighbours = ContactsOfGrains::new(bodies.grains, contacts);
     let mut active = vec![true; m];
-    let mut last_du2 = vec![0.0f64; m];
     let tol2 = (tol / dt).powi(2);
     let (mut updates, mut sweeps, mut woken) = (0u64, 0u32, true);
     while woken && sweeps < max_iter {
@@ -148,7 +145,6 @@ fn active_set(
             active[k] = false;
             updates += 1;
             let (_, du2) = update(bodies, &mut contacts[k]);
-            last_du2[k] = du2;
             if du2 > tol2 {
                 woken = true;
                 let c = &contacts[k];
@@ -159,12 +155,10 @@ fn active_set(
         }
         sweeps += 1;
     }
-    let max_du2 = last_du2.iter().copied().fold(0.0, f64::max);
     SolveReport {
         iterations: updates.div_ceil(m.max(1) as u64) as u32,
         residual: 0.0,
         residual_max: 0.0,
-        displacement: dt * max_du2.sqrt(),
         converged: !woken,
     }
 }
