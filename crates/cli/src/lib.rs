@@ -10,6 +10,7 @@
 //! ([`check`]) and `talus sweep` runs a scenario over a grid of parameter values ([`sweep`]).
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod check;
 pub mod figures;
 pub mod frames;
@@ -111,6 +112,25 @@ enum Command {
         rundir: PathBuf,
         #[command(flatten)]
         render: RenderArgs,
+    },
+    /// Time the standard scenarios: the paper's dry presets scaled to 2 000, 5 000 and
+    /// 20 000 grains in 2D and 2 000 and 20 000 in 3D, each settled, then lifted; prints a
+    /// table (wall-clock, steps, sweeps per step, nanoseconds per contact update, largest
+    /// overlap) and writes it to OUT/bench.csv with each case's scenario.
+    Bench {
+        /// The cases, like 2d-2000 or 3d-20000 (repeat, or separate with commas). Default:
+        /// the standard five.
+        #[arg(long = "case", value_delimiter = ',', value_parser = bench::Case::parse)]
+        cases: Vec<bench::Case>,
+        /// Simulated seconds of the lift. Default: the presets' 4 s.
+        #[arg(long, value_parser = parse_time)]
+        duration: Option<f64>,
+        /// Worker threads. Default: all cores. Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// The folder of bench.csv and of the cases' scenarios.
+        #[arg(long, default_value = "runs/bench")]
+        out: PathBuf,
     },
     /// Measure a run folder's snapshots again with its scenario.toml, without simulating:
     /// writes measure.csv (a row per snapshot) and measure.json (the last one).
@@ -294,6 +314,31 @@ pub fn main() -> Result<()> {
         Some(Command::Render { rundir, render }) => {
             let outputs = render_run(&rundir, &render.options()?)?;
             report(&rundir, &outputs);
+            Ok(())
+        }
+        Some(Command::Bench {
+            cases,
+            duration,
+            threads,
+            out,
+        }) => {
+            set_threads(threads)?;
+            let cases = if cases.is_empty() {
+                bench::STANDARD.to_vec()
+            } else {
+                cases
+            };
+            let mut csv = format!("{}\n", bench::HEADER);
+            println!("{}", bench::HEADER);
+            for case in cases {
+                let line = bench::row(&bench::time(case, duration, Some(&out))?);
+                println!("{line}");
+                csv.push_str(&line);
+                csv.push('\n');
+            }
+            let path = out.join("bench.csv");
+            store::write_atomic(&path, csv.as_bytes())?;
+            println!("{}", path.display());
             Ok(())
         }
         Some(Command::Measure { rundir }) => {

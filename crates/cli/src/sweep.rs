@@ -226,7 +226,7 @@ fn point_text(scenario: &Path, base: &Value, settings: &[(&Axis, &Value)]) -> Re
 
 /// Sets the key at the dotted `path` of `doc` to `value`, creating missing tables and the
 /// last key (the scenario parser then judges it); returns whether the key was there.
-fn set(doc: &mut Value, path: &str, value: &Value) -> Result<bool, String> {
+pub(crate) fn set(doc: &mut Value, path: &str, value: &Value) -> Result<bool, String> {
     let parts: Vec<&str> = path.split('.').collect();
     let (last, parents) = parts.split_last().ok_or("an empty key")?;
     let mut node = doc;

@@ -360,7 +360,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(tmp, path)
 }
 
-fn smallest_radius(app: &App) -> f64 {
+/// The smallest grain radius (m), infinite without grains.
+pub fn smallest_radius(app: &App) -> f64 {
     app.world
         .query::<&Grain>()
         .iter()

@@ -23,6 +23,8 @@ pub struct Clock {
 pub struct StepStats {
     /// NLGS sweeps.
     pub iterations: u32,
+    /// Single-contact NLGS updates (the push-out's not counted).
+    pub updates: u64,
     /// Relative quadratic change of the impulses over the last sweep.
     pub residual: f64,
     /// Whether the solve converged within `max_iter`.
@@ -86,6 +88,9 @@ pub struct Resources {
     pub contacts: Vec<Contact>,
     /// Impulses of the last solve by pair, for the warm start.
     pub warm_start: WarmStart,
+    /// The push-out's normal impulses of the last step by pair (`nscd_solve`), for its warm
+    /// start: an overlap deep in a pile takes many steps to push out.
+    pub push_warm_start: FxHashMap<u64, f64>,
     /// What the last step measured of itself.
     pub stats: StepStats,
     /// The latest full measurement of the pile (taken at the first step, then every

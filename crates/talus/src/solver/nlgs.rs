@@ -52,6 +52,8 @@ pub struct SolveReport {
     /// Sweeps done; for the active set, contact updates over the number of contacts, rounded
     /// up.
     pub iterations: u32,
+    /// Single-contact updates done (the sweeps times the contacts, for the full sweep).
+    pub updates: u64,
     /// Relative quadratic change of the impulses over the last sweep.
     pub residual: f64,
     /// Relative max-norm change of the impulses over the last sweep.
@@ -106,6 +108,7 @@ fn sweep(
             max_r2 = max_r2.max(r2);
         }
         report.iterations += 1;
+        report.updates += contacts.len() as u64;
         (report.residual, report.residual_max) = if sum_r2 > 0.0 {
             ((sum_dr2 / sum_r2).sqrt(), (max_dr2 / max_r2).sqrt())
         } else {
@@ -157,6 +160,7 @@ fn active_set(
     }
     SolveReport {
         iterations: updates.div_ceil(m.max(1) as u64) as u32,
+        updates,
         residual: 0.0,
         residual_max: 0.0,
         converged: !woken,

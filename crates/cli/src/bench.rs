@@ -1,0 +1,343 @@
+//! `talus bench`: the standard scenarios timed, with nothing written but their table.
+//!
+//! A case is the paper's dry preset of its dimension (`paper-2d-dry`, `paper-3d-dry`) with
+//! `N` grains: the enclosure, the floor and the domain scaled by `(N / 20 000)^(1/dim)`, so
+//! that every case fills its enclosure to the paper's aspect. Each case settles its deposit,
+//! then runs the lift for the scenario's duration (4 s) or `--duration`; only the lift is
+//! timed. `scripts/compare-peers` runs the MigFlow and Rapier runners on the same enclosure
+//! (the `width_m` of the case's line).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow, bail};
+use toml::Value;
+
+/// The presets the cases scale, with the number of grains they hold.
+const BASES: [(u8, &str, &str); 2] = [
+    (
+        2,
+        "assets/scenarios/paper-2d-dry.toml",
+        include_str!("../../../assets/scenarios/paper-2d-dry.toml"),
+    ),
+    (
+        3,
+        "assets/scenarios/paper-3d-dry.toml",
+        include_str!("../../../assets/scenarios/paper-3d-dry.toml"),
+    ),
+];
+
+/// Grains of the paper presets.
+const BASE_GRAINS: f64 = 20_000.0;
+
+/// The standard cases (issue 6): 2D with 2 000, 5 000 and 20 000 grains, 3D with 2 000 and
+/// 20 000.
+pub const STANDARD: [Case; 5] = [
+    Case {
+        dim: 2,
+        grains: 2_000,
+    },
+    Case {
+        dim: 2,
+        grains: 5_000,
+    },
+    Case {
+        dim: 2,
+        grains: 20_000,
+    },
+    Case {
+        dim: 3,
+        grains: 2_000,
+    },
+    Case {
+        dim: 3,
+        grains: 20_000,
+    },
+];
+
+/// A pile of `grains` grains in `dim` dimensions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Case {
+    /// 2 or 3.
+    pub dim: u8,
+    /// Number of grains.
+    pub grains: usize,
+}
+
+impl Case {
+    /// Parses `2d-2000` or `3d-20000`.
+    pub fn parse(text: &str) -> Result<Case, String> {
+        let bad = || format!("{text:?} is not a case like 2d-2000 or 3d-20000");
+        let (dim, grains) = text.split_once('-').ok_or_else(bad)?;
+        let dim = match dim {
+            "2d" => 2,
+            "3d" => 3,
+            _ => return Err(bad()),
+        };
+        let grains: usize = grains.parse().map_err(|_| bad())?;
+        if grains == 0 {
+            return Err(format!("{text:?}: a case needs grains"));
+        }
+        Ok(Case { dim, grains })
+    }
+
+    /// `2d-2000`.
+    pub fn name(&self) -> String {
+        format!("{}d-{}", self.dim, self.grains)
+    }
+
+    /// The factor on the paper preset's lengths.
+    fn scale(&self) -> f64 {
+        (self.grains as f64 / BASE_GRAINS).powf(1.0 / f64::from(self.dim))
+    }
+
+    /// The case's scenario as TOML text, its lift lasting `duration` seconds (default: the
+    /// preset's), and the width of its enclosure (m).
+    pub fn scenario(&self, duration: Option<f64>) -> Result<(String, f64)> {
+        let (_, file, text) = BASES
+            .iter()
+            .find(|(dim, ..)| *dim == self.dim)
+            .expect("a case is 2D or 3D");
+        let mut doc: Value = toml::from_str(text).context(*file)?;
+        let f = self.scale();
+        let horizontal = usize::from(self.dim) - 1;
+        // every length of the enclosure, the floor's and the domain's horizontal extents
+        let lengths: [(&str, usize); 8] = [
+            ("grains.0.fill.width", 1),
+            ("wall.1.shape.radius", 1),
+            ("wall.1.shape.height", 1),
+            ("wall.1.shape.center", usize::from(self.dim)),
+            ("wall.0.shape.half_extents", horizontal),
+            ("wall.0.shape.center", horizontal),
+            ("domain.min", horizontal),
+            ("domain.max", horizontal),
+        ];
+        for (path, components) in lengths {
+            let scaled = scaled(lookup(&doc, path, file)?, f, components)
+                .ok_or_else(|| anyhow!("{file}: `{path}` is not a length"))?;
+            crate::sweep::set(&mut doc, path, &scaled).map_err(|e| anyhow!("{file}: {e}"))?;
+        }
+        let count = Value::Integer(self.grains as i64);
+        crate::sweep::set(&mut doc, "grains.0.fill.count", &count)
+            .map_err(|e| anyhow!("{file}: {e}"))?;
+        if let Some(duration) = duration {
+            crate::sweep::set(&mut doc, "duration", &Value::Float(duration))
+                .map_err(|e| anyhow!("{file}: {e}"))?;
+        }
+        let width = lookup(&doc, "grains.0.fill.width", file)?
+            .as_float()
+            .ok_or_else(|| anyhow!("{file}: the fill's width is not a number"))?;
+        Ok((toml::to_string(&doc)?, width))
+    }
+}
+
+/// The value at the dotted `path` of `doc`.
+fn lookup<'a>(doc: &'a Value, path: &str, file: &str) -> Result<&'a Value> {
+    path.split('.')
+        .try_fold(doc, |node, key| match key.parse::<usize>() {
+            Ok(index) => node.get(index),
+            Err(_) => node.get(key),
+        })
+        .ok_or_else(|| anyhow!("{file}: no `{path}`"))
+}
+
+/// A number times `f`, or an array whose first `components` numbers are multiplied by `f`.
+fn scaled(value: &Value, f: f64, components: usize) -> Option<Value> {
+    match value {
+        Value::Float(x) => Some(Value::Float(x * f)),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .map(|(k, item)| {
+                let x = item.as_float()?;
+                Some(Value::Float(if k < components { x * f } else { x }))
+            })
+            .collect::<Option<Vec<_>>>()
+            .map(Value::Array),
+        _ => None,
+    }
+}
+
+/// What a case measured of itself.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Timing {
+    /// The case.
+    pub name: String,
+    /// Grains at the start.
+    pub grains: usize,
+    /// Width of the enclosure (m).
+    pub width_m: f64,
+    /// Wall-clock time of the settling (s).
+    pub settle_s: f64,
+    /// Simulated time of the lift (s).
+    pub simulated_s: f64,
+    /// Steps of the lift.
+    pub steps: u64,
+    /// Wall-clock time of the lift (s).
+    pub wall_s: f64,
+    /// Mean contacts per step.
+    pub contacts: f64,
+    /// Mean NLGS sweeps per step (contact updates over contacts).
+    pub sweeps: f64,
+    /// Wall-clock time of the `nscd_solve` system over its contact updates (ns): the NLGS
+    /// kernel with the contact preparation and the push-out, an upper bound of the kernel's.
+    pub ns_per_update: f64,
+    /// Largest overlap at the end of a step over the smallest radius.
+    pub max_overlap_rel: f64,
+    /// Steps whose solve did not converge.
+    pub unconverged: u64,
+}
+
+macro_rules! time_case {
+    ($engine:ident, $path:expr, $text:expr) => {{
+        let scenario = $engine::scenario::Scenario::parse($text, $path)?;
+        let mut app = scenario.build()?;
+        let started = Instant::now();
+        if let Some(settle) = &scenario.settle {
+            app.settle(settle, |_| {})
+                .map_err(|e| anyhow!("{}: {e}", $path.display()))?;
+        }
+        let settle_s = started.elapsed().as_secs_f64();
+        let r_min = $engine::output::smallest_radius(&app);
+        let steps = (scenario.duration / app.resources.params.dt).round() as u64;
+        let (mut updates, mut contacts, mut max_overlap, mut unconverged) = (0u64, 0u64, 0.0f64, 0);
+        let started = Instant::now();
+        while app.resources.clock.step < steps {
+            app.step();
+            let stats = &app.resources.stats;
+            updates += stats.updates;
+            contacts += stats.contacts as u64;
+            max_overlap = max_overlap.max(stats.max_overlap);
+            unconverged += u64::from(!stats.converged);
+        }
+        let wall_s = started.elapsed().as_secs_f64();
+        let solve_s = app
+            .resources
+            .profile
+            .systems
+            .iter()
+            .find(|(name, ..)| name == "nscd_solve")
+            .map_or(0.0, |(_, total, _)| total.as_secs_f64());
+        Timing {
+            settle_s,
+            simulated_s: app.resources.clock.time,
+            steps,
+            wall_s,
+            contacts: contacts as f64 / steps.max(1) as f64,
+            sweeps: updates as f64 / contacts.max(1) as f64,
+            ns_per_update: 1e9 * solve_s / updates.max(1) as f64,
+            max_overlap_rel: max_overlap / r_min,
+            unconverged,
+            ..Timing::default()
+        }
+    }};
+}
+
+/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s); writes its
+/// scenario to `out/<case>.toml` when given a folder.
+pub fn time(case: Case, duration: Option<f64>, out: Option<&Path>) -> Result<Timing> {
+    let (text, width_m) = case.scenario(duration)?;
+    let path = match out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            let path = dir.join(format!("{}.toml", case.name()));
+            std::fs::write(&path, &text)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            path
+        }
+        None => PathBuf::from(format!("bench case {}", case.name())),
+    };
+    let timing = match case.dim {
+        2 => time_case!(talus2d, &path, &text),
+        3 => time_case!(talus3d, &path, &text),
+        dim => bail!("no {dim}D engine"),
+    };
+    Ok(Timing {
+        name: case.name(),
+        grains: case.grains,
+        width_m,
+        ..timing
+    })
+}
+
+/// The header of [`row`].
+pub const HEADER: &str = "case,grains,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,max_overlap_rel,unconverged_steps";
+
+/// A case's line of `bench.csv` and of the printed table.
+pub fn row(t: &Timing) -> String {
+    let mut line = String::new();
+    write!(
+        line,
+        "{},{},{:.6},{:.1},{:.3},{},{:.1},{:.1},{:.0},{:.2},{:.1},{:.2e},{}",
+        t.name,
+        t.grains,
+        t.width_m,
+        t.settle_s,
+        t.simulated_s,
+        t.steps,
+        t.wall_s,
+        t.wall_s / t.simulated_s.max(f64::MIN_POSITIVE),
+        t.contacts,
+        t.sweeps,
+        t.ns_per_update,
+        t.max_overlap_rel,
+        t.unconverged
+    )
+    .expect("writing to a String");
+    line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_parse_and_name_themselves() {
+        for case in STANDARD {
+            assert_eq!(Case::parse(&case.name()), Ok(case));
+        }
+        for bad in ["2d", "4d-10", "2d-x", "2d-0", "2000"] {
+            assert!(Case::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_paper_size_case_is_the_paper_preset() {
+        let (text, width) = STANDARD[2].scenario(None).unwrap();
+        let case: Value = toml::from_str(&text).unwrap();
+        let preset: Value = toml::from_str(BASES[0].2).unwrap();
+        assert_eq!(case, preset);
+        assert_eq!(width, 0.15);
+    }
+
+    #[test]
+    fn a_smaller_case_scales_the_enclosure_floor_and_domain() {
+        let (text, width) = Case {
+            dim: 3,
+            grains: 2_500,
+        }
+        .scenario(Some(0.5))
+        .unwrap();
+        let doc: Value = toml::from_str(&text).unwrap();
+        // (2 500 / 20 000)^(1/3) = 1/2
+        assert!((width - 0.0075).abs() < 1e-15);
+        let number = |path: &str| lookup(&doc, path, "case").unwrap().clone();
+        assert_eq!(number("duration"), Value::Float(0.5));
+        assert_eq!(number("grains.0.fill.count"), Value::Integer(2_500));
+        let cylinder = number("wall.1.shape.radius").as_float().unwrap();
+        assert!((cylinder - 0.00375).abs() < 1e-15);
+        let floor = number("wall.0.shape.half_extents");
+        let floor: Vec<f64> = floor
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_float().unwrap())
+            .collect();
+        // horizontal extents halved, thickness kept
+        assert!((floor[0] - 0.03).abs() < 1e-15 && (floor[1] - 0.03).abs() < 1e-15);
+        assert_eq!(floor[2], 0.005);
+        talus3d::scenario::Scenario::parse(&text, Path::new("case")).unwrap();
+    }
+}
