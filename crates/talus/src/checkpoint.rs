@@ -79,7 +79,6 @@ pub struct Checkpoint {
     walls: Vec<WallState>,
     bridges: Vec<BridgeState>,
     warm_start: Vec<(u64, Impulse)>,
-    push_warm_start: Vec<(u64, f64)>,
     observables: Observables,
     /// The run's running totals.
     pub totals: RunTotals,
@@ -170,9 +169,6 @@ impl Checkpoint {
         let mut warm_start: Vec<(u64, Impulse)> =
             res.warm_start.iter().map(|(&k, &r)| (k, r)).collect();
         warm_start.sort_by_key(|w| w.0);
-        let mut push_warm_start: Vec<(u64, f64)> =
-            res.push_warm_start.iter().map(|(&k, &r)| (k, r)).collect();
-        push_warm_start.sort_by_key(|w| w.0);
         Checkpoint {
             dim: DIM,
             time: res.clock.time,
@@ -185,7 +181,6 @@ impl Checkpoint {
             walls,
             bridges,
             warm_start,
-            push_warm_start,
             observables: res.observables.clone(),
             totals,
         }
@@ -281,7 +276,6 @@ impl Checkpoint {
         res.unconverged_steps = self.unconverged_steps;
         res.stats.kinetic_energy = self.kinetic_energy;
         res.warm_start = self.warm_start.iter().copied().collect();
-        res.push_warm_start = self.push_warm_start.iter().copied().collect();
         res.observables = self.observables.clone();
     }
 

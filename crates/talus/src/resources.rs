@@ -88,9 +88,6 @@ pub struct Resources {
     pub contacts: Vec<Contact>,
     /// Impulses of the last solve by pair, for the warm start.
     pub warm_start: WarmStart,
-    /// The push-out's normal impulses of the last step by pair (`nscd_solve`), for its warm
-    /// start: an overlap deep in a pile takes many steps to push out.
-    pub push_warm_start: FxHashMap<u64, f64>,
     /// What the last step measured of itself.
     pub stats: StepStats,
     /// The latest full measurement of the pile (taken at the first step, then every

@@ -11,8 +11,9 @@ pub enum WallShape {
     Shape(SharedShape),
     /// The inner surface of a vertical enclosure of axis through the wall's origin: a
     /// cylinder of `radius` in 3D, the two walls `x = -radius` and `x = radius` in 2D (the
-    /// vertical cut of the cylinder). It spans heights `[-half_height, half_height]`. Grains
-    /// stay inside it.
+    /// vertical cut of the cylinder). It spans heights `[-half_height, half_height]` and has
+    /// no thickness: grains stay on the side their centre is on, inside or, having gone out
+    /// under the lifted enclosure, outside.
     Enclosure {
         /// Inner radius (m).
         radius: f64,
@@ -76,7 +77,12 @@ impl WallShape {
                 if along.abs() > *half_height || rho == 0.0 {
                     return None;
                 }
-                (inner - rho, pose.transform_vector(-across / rho))
+                // the normal points to the side of the grain's centre
+                let side = if rho > *inner { 1.0 } else { -1.0 };
+                (
+                    (inner - rho).abs(),
+                    pose.transform_vector(side * across / rho),
+                )
             }
         };
         Some(WallContact {
@@ -156,5 +162,53 @@ impl WallShape {
                     .collect()
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{IDENTITY, pose};
+
+    /// The enclosure of radius 1 spanning heights [-1, 1].
+    fn enclosure() -> (WallShape, Pose) {
+        let shape = WallShape::Enclosure {
+            radius: 1.0,
+            half_height: 1.0,
+        };
+        (shape, pose(Vector::ZERO, IDENTITY))
+    }
+
+    /// A point at distance `rho` from the axis, along x, at `height`.
+    fn at(rho: f64, height: f64) -> Vector {
+        rho * Vector::X + height * UP
+    }
+
+    #[test]
+    fn a_grain_inside_is_pushed_towards_the_axis() {
+        let (shape, pose) = enclosure();
+        let c = shape.contact(&pose, at(0.7, 0.5), 0.1).unwrap();
+        assert!((c.gap - 0.2).abs() < 1e-15);
+        assert_eq!(c.normal, -Vector::X);
+        assert!((c.point - at(0.8, 0.5)).length() < 1e-15);
+    }
+
+    #[test]
+    fn a_grain_outside_is_pushed_away_from_the_axis() {
+        let (shape, pose) = enclosure();
+        let c = shape.contact(&pose, at(1.05, 0.5), 0.1).unwrap();
+        assert!(
+            (c.gap + 0.05).abs() < 1e-15,
+            "overlaps the wall from outside"
+        );
+        assert_eq!(c.normal, Vector::X);
+        assert!((c.point - at(0.95, 0.5)).length() < 1e-15);
+    }
+
+    #[test]
+    fn a_grain_below_or_above_the_enclosure_does_not_touch_it() {
+        let (shape, pose) = enclosure();
+        assert!(shape.contact(&pose, at(0.95, -1.01), 0.1).is_none());
+        assert!(shape.contact(&pose, at(1.05, 1.01), 0.1).is_none());
     }
 }

@@ -28,7 +28,6 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         candidates,
         contacts,
         warm_start,
-        push_warm_start,
         cohesion,
         stats,
         unconverged_steps,
@@ -53,7 +52,7 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     ));
     let tolerance = params.solver.tolerance(dt);
     let report = solve(bodies, contacts, tolerance, params.solver.max_iter);
-    let push = push_out(bodies, contacts, params, push_warm_start);
+    let push = push_out(bodies, contacts, params);
 
     warm_start.clear();
     let mut max_overlap = 0.0f64;
@@ -89,15 +88,12 @@ fn end_gap(c: &Contact, vel: &[BodyVelocity], theta: f64, dt: f64) -> f64 {
 
 /// The split-impulse pseudo-velocities that remove the overlap left at the end of the step,
 /// at most `max_push_speed`: a frictionless NLGS on the overlapping contacts with
-/// `g_end + dt w_n >= 0`, solved on velocities that enter the positions only, warm started
-/// from the last step's push impulses (`warm`, which it replaces): the push that lifts a
-/// column off an overlap at its foot builds up over the steps as the contact impulses do.
-/// `None` when nothing overlaps.
+/// `g_end + dt w_n >= 0`, solved on velocities that enter the positions only. `None` when
+/// nothing overlaps.
 fn push_out(
     bodies: &mut SolverBodies,
     contacts: &[Contact],
     params: &Params,
-    warm: &mut FxHashMap<u64, f64>,
 ) -> Option<Vec<BodyVelocity>> {
     let (dt, theta) = (params.dt, params.solver.theta);
     let limit = params.solver.max_push_speed * dt;
@@ -110,15 +106,11 @@ fn push_out(
                 mu: 0.0,
                 r_c: 0.0,
                 mu_r_eff: 0.0,
-                impulse: Impulse {
-                    r_n: warm.get(&c.key).copied().unwrap_or(0.0),
-                    ..Impulse::default()
-                },
+                impulse: Impulse::default(),
                 ..*c
             })
         })
         .collect();
-    warm.clear();
     if overlapping.is_empty() {
         return None;
     }
@@ -129,12 +121,6 @@ fn push_out(
         &mut overlapping,
         params.solver.tolerance(dt),
         params.solver.max_iter,
-    );
-    warm.extend(
-        overlapping
-            .iter()
-            .filter(|c| c.impulse.r_n > 0.0)
-            .map(|c| (c.key, c.impulse.r_n)),
     );
     Some(std::mem::replace(&mut bodies.vel, velocities))
 }
