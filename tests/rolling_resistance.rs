@@ -24,15 +24,15 @@ in_both_dims! {
     }
 
     /// A free grain on the incline `alpha` with rolling resistance `mu_r`, solved by sweeps or,
-    /// with `queue`, by the contact queue.
-    fn incline(alpha: f64, mu_r: f64, queue: bool) -> (App, talus::hecs::Entity) {
+    /// with `active_set`, by the active set of the displacement rule.
+    fn incline(alpha: f64, mu_r: f64, active_set: bool) -> (App, talus::hecs::Entity) {
         let mut params = Params {
             gravity: incline_gravity(alpha),
             mass_model: own_shape().0,
             ..Params::default()
         };
         params.solver.tol = 1e-12;
-        if queue {
+        if active_set {
             params.solver.displacement_tol = Some(1e-12 * params.dt);
         }
         let mut app = app_with(MU, params);
@@ -44,8 +44,8 @@ in_both_dims! {
 
     /// The grain's acceleration along the incline over `STEPS` steps, and its angular speed
     /// times its radius at the end.
-    fn run(alpha: f64, mu_r: f64, queue: bool) -> (f64, f64) {
-        let (mut app, e) = incline(alpha, mu_r, queue);
+    fn run(alpha: f64, mu_r: f64, active_set: bool) -> (f64, f64) {
+        let (mut app, e) = incline(alpha, mu_r, active_set);
         for _ in 0..STEPS {
             app.step();
         }
@@ -60,9 +60,9 @@ in_both_dims! {
         ((a - b) / b).abs()
     }
 
-    fn assert_rests(queue: bool) {
+    fn assert_rests(active_set: bool) {
         let alpha = (0.98 * MU_R).atan();
-        let (mut app, e) = incline(alpha, MU_R, queue);
+        let (mut app, e) = incline(alpha, MU_R, active_set);
         for _ in 0..STEPS {
             app.step();
         }
@@ -78,7 +78,7 @@ in_both_dims! {
     }
 
     #[test]
-    fn grain_rests_below_rolling_threshold_with_the_queue() {
+    fn grain_rests_below_rolling_threshold_with_the_active_set() {
         assert_rests(true);
     }
 
