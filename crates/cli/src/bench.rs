@@ -193,11 +193,19 @@ macro_rules! time_case {
     ($engine:ident, $path:expr, $text:expr) => {{
         let scenario = $engine::scenario::Scenario::parse($text, $path)?;
         let mut app = scenario.build()?;
+        let bar = crate::progress_bar(
+            (scenario.duration / app.resources.params.dt).round() as u64,
+            "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
+        );
         let started = Instant::now();
         if let Some(settle) = &scenario.settle {
-            app.settle(settle, |_| {})
-                .map_err(|e| anyhow!("{}: {e}", $path.display()))?;
+            app.settle(settle, |app| {
+                let time = app.resources.clock.time;
+                bar.set_message(format!("{}: settling, {time:.3} s", $path.display()));
+            })
+            .map_err(|e| anyhow!("{}: {e}", $path.display()))?;
         }
+        bar.set_message(format!("{}: the lift", $path.display()));
         let settle_s = started.elapsed().as_secs_f64();
         let r_min = $engine::output::smallest_radius(&app);
         let steps = (scenario.duration / app.resources.params.dt).round() as u64;
@@ -210,7 +218,9 @@ macro_rules! time_case {
             contacts += stats.contacts as u64;
             max_overlap = max_overlap.max(stats.max_overlap);
             unconverged += u64::from(!stats.converged);
+            bar.inc(1);
         }
+        bar.finish_and_clear();
         let wall_s = started.elapsed().as_secs_f64();
         let solve_s = app
             .resources
