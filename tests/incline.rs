@@ -18,18 +18,7 @@ in_both_dims! {
         add_floor(&mut app);
         let spec = grain_at(R * UP, R);
         let e = if locked { app.spawn_locked_grain(spec) } else { app.spawn_grain(spec) };
-        for _ in 0..STEPS {
-            app.step();
-        }
-        let (x, v) = first_grain(&app);
-        assert!((x.dot(UP) - R).abs() < 1e-12 * R, "left the incline: {x}");
-        let w = app.world.get::<&talus::AngularVelocity>(e).unwrap().0;
-        let spin = talus::math::ang_norm2(w).sqrt() * R;
-        (v.dot(Vector::X) / (STEPS as f64 * app.resources.params.dt), spin)
-    }
-
-    fn relative(a: f64, b: f64) -> f64 {
-        ((a - b) / b).abs()
+        down_the_incline(&mut app, e, R, STEPS)
     }
 
     #[test]

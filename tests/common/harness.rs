@@ -198,3 +198,25 @@ fn spawn_anchor(app: &mut App, position: Vector, radius: f64) -> talus::hecs::En
         .unwrap();
     anchor
 }
+
+/// Steps the app, whose only grain `grain` of `radius` rests on the floor of
+/// [`add_floor`] under [`incline_gravity`], `steps` times; returns the grain's mean
+/// acceleration along the incline and its angular speed times its radius at the end. Fails
+/// when the grain leaves the incline.
+#[allow(dead_code)]
+fn down_the_incline(app: &mut App, grain: talus::hecs::Entity, radius: f64, steps: usize) -> (f64, f64) {
+    for _ in 0..steps {
+        app.step();
+    }
+    let (x, v) = first_grain(app);
+    assert!((x.dot(UP) - radius).abs() < 1e-12 * radius, "left the incline: {x}");
+    let w = app.world.get::<&talus::AngularVelocity>(grain).unwrap().0;
+    let spin = talus::math::ang_norm2(w).sqrt() * radius;
+    (v.dot(Vector::X) / (steps as f64 * app.resources.params.dt), spin)
+}
+
+/// `|a - b| / |b|`.
+#[allow(dead_code)]
+fn relative(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}

@@ -8,7 +8,7 @@
 //! (the `width_m` of the case's line).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -244,21 +244,13 @@ macro_rules! time_case {
     }};
 }
 
-/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s); writes its
-/// scenario to `out/<case>.toml` when given a folder.
-pub fn time(case: Case, duration: Option<f64>, out: Option<&Path>) -> Result<Timing> {
+/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s), after writing
+/// its scenario to `out/<case>.toml`.
+pub fn time(case: Case, duration: Option<f64>, out: &Path) -> Result<Timing> {
     let (text, width_m) = case.scenario(duration)?;
-    let path = match out {
-        Some(dir) => {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("cannot create {}", dir.display()))?;
-            let path = dir.join(format!("{}.toml", case.name()));
-            std::fs::write(&path, &text)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            path
-        }
-        None => PathBuf::from(format!("bench case {}", case.name())),
-    };
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let path = out.join(format!("{}.toml", case.name()));
+    std::fs::write(&path, &text).with_context(|| format!("cannot write {}", path.display()))?;
     let timing = match case.dim {
         2 => time_case!(talus2d, &path, &text),
         3 => time_case!(talus3d, &path, &text),

@@ -331,7 +331,7 @@ pub fn main() -> Result<()> {
             let mut csv = format!("{}\n", bench::HEADER);
             println!("{}", bench::HEADER);
             for case in cases {
-                let line = bench::row(&bench::time(case, duration, Some(&out))?);
+                let line = bench::row(&bench::time(case, duration, &out)?);
                 println!("{line}");
                 csv.push_str(&line);
                 csv.push('\n');
