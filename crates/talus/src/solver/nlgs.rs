@@ -222,7 +222,7 @@ fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
     let r_n = (old.r_n - (u_n + c.bias) * c.inv_w_nn).max(c.r_c);
     // r_t^+ = proj_{|.| <= mu (r_n - r_c)} (r_t - u_t / W_tt)
     let trial = old.r_t - u_t * c.inv_w_tt;
-    let r_t = project(trial, trial.length(), c.mu * (r_n - c.r_c));
+    let r_t = project(trial, trial.length_squared(), c.mu * (r_n - c.r_c));
     c.impulse.r_n = r_n;
     c.impulse.r_t = r_t;
     let (dr_n, dr_t) = (r_n - old.r_n, r_t - old.r_t);
@@ -235,7 +235,7 @@ fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
         // velocities the push above left: a Gauss–Seidel step within the contact
         let (w_i, w_j) = (bodies.vel[c.i as usize].w, bodies.vel[c.j as usize].w);
         let trial = old.m_r - rolling_part(w_j - w_i, c.n) * c.inv_w_rr;
-        let m_r = project(trial, ang_norm2(trial).sqrt(), c.mu_r_eff * (r_n - c.r_c));
+        let m_r = project(trial, ang_norm2(trial), c.mu_r_eff * (r_n - c.r_c));
         let dm = m_r - old.m_r;
         c.impulse.m_r = m_r;
         push_moment(bodies, c, dm);
@@ -246,11 +246,12 @@ fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
     (dr2, du2)
 }
 
-/// `trial`, of length `length`, projected on the ball of radius `bound`.
+/// `trial`, of squared length `length2`, projected on the ball of radius `bound` (>= 0); the
+/// square root is taken only when it slides, which most contacts of a resting pile do not.
 #[inline(always)]
-fn project<T: std::ops::Mul<f64, Output = T>>(trial: T, length: f64, bound: f64) -> T {
-    if length > bound {
-        trial * (bound / length)
+fn project<T: std::ops::Mul<f64, Output = T>>(trial: T, length2: f64, bound: f64) -> T {
+    if length2 > bound * bound {
+        trial * (bound / length2.sqrt())
     } else {
         trial
     }
