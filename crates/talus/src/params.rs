@@ -58,6 +58,9 @@ pub struct SolverParams {
     /// round-off is removed at a bounded rate so that no kinetic energy is injected into a
     /// pile at rest. Default 1e-4 m/s.
     pub max_push_speed: f64,
+    /// Largest distance a body may travel in one step, in smallest grain radii: a faster step
+    /// is done as sub-steps, each with its own contact geometry. Default 0.5.
+    pub max_step_travel: f64,
 }
 
 impl SolverParams {
@@ -79,6 +82,7 @@ impl Default for SolverParams {
             max_iter: 2000,
             alert_distance: 1e-5,
             max_push_speed: 1e-4,
+            max_step_travel: 0.5,
         }
     }
 }

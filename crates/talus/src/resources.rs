@@ -21,14 +21,17 @@ pub struct Clock {
 /// What the last step measured of itself.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepStats {
-    /// NLGS sweeps.
+    /// NLGS sweeps (over all sub-steps).
     pub iterations: u32,
     /// Single-contact NLGS updates (the push-out's not counted).
     pub updates: u64,
     /// Relative quadratic change of the impulses over the last sweep.
     pub residual: f64,
-    /// Whether the solve converged within `max_iter`.
+    /// Whether the solve converged within `max_iter` (in every sub-step).
     pub converged: bool,
+    /// Sub-steps the step was done in (1 unless a body would have travelled more than
+    /// `solver.max_step_travel` smallest radii).
+    pub sub_steps: u32,
     /// Contacts in the problem (pairs within the alert distance).
     pub contacts: usize,
     /// Contacts carrying a normal impulse.

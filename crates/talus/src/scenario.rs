@@ -426,6 +426,7 @@ impl Scenario {
         }
         self.non_negative("solver.alert_distance", s.alert_distance)?;
         self.positive("solver.max_push_speed", s.max_push_speed)?;
+        self.positive("solver.max_step_travel", s.max_step_travel)?;
         if s.max_iter == 0 {
             return Err(self.error("solver.max_iter", "must be at least 1"));
         }

@@ -19,8 +19,55 @@ use crate::solver::{BodyVelocity, Contact, Impulse, SolverBodies, WarmStart, pai
 use hecs::World;
 use rustc_hash::FxHashMap;
 
-/// Solves the contact problem of the step, integrates the bodies and writes them back.
+/// Solves the contact problem of the step, integrates the bodies and writes them back. A step
+/// in which a body would travel more than `solver.max_step_travel` smallest radii is done as
+/// that many sub-steps, each with its own contact geometry, so that the linearised gaps stay
+/// close to the true ones.
 pub fn nscd_solve(world: &mut World, res: &mut Resources) {
+    let sub_steps = sub_steps(&res.bodies, &res.params);
+    let h = res.params.dt / sub_steps as f64;
+    let mut step = StepStats {
+        converged: true,
+        sub_steps,
+        ..res.stats
+    };
+    for _ in 0..sub_steps {
+        let sub = sub_step(res, h, 1.0 / sub_steps as f64);
+        step = StepStats {
+            iterations: step.iterations + sub.iterations,
+            updates: step.updates + sub.updates,
+            residual: sub.residual,
+            converged: step.converged && sub.converged,
+            contacts: sub.contacts,
+            active_contacts: sub.active_contacts,
+            max_overlap: step.max_overlap.max(sub.max_overlap),
+            ..step
+        };
+    }
+    res.unconverged_steps += u64::from(!step.converged);
+    res.stats = step;
+    write_back(world, &res.bodies);
+}
+
+/// How many sub-steps the step takes: enough that no body travels more than
+/// `solver.max_step_travel` smallest grain radii in one.
+fn sub_steps(bodies: &SolverBodies, params: &Params) -> u32 {
+    let r_min = bodies.radius[..bodies.grains]
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let travel = bodies.max_speed() * params.dt / (params.solver.max_step_travel * r_min);
+    if travel > 1.0 {
+        travel.ceil().min(u32::MAX as f64) as u32
+    } else {
+        1
+    }
+}
+
+/// One Moreau–Jean (sub-)step of `h` seconds on the bodies' arrays, with `cohesion_share` of
+/// the step's cohesive impulses; returns what it measured of itself (the counts and the
+/// largest overlap, not the kinetic energy and bridges, which other systems measure).
+fn sub_step(res: &mut Resources, h: f64, cohesion_share: f64) -> StepStats {
     let Resources {
         params,
         materials,
@@ -29,11 +76,9 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         contacts,
         warm_start,
         cohesion,
-        stats,
-        unconverged_steps,
         ..
     } = res;
-    let (dt, theta) = (params.dt, params.solver.theta);
+    let (dt, theta) = (h, params.solver.theta);
     let start = bodies.vel.clone();
     let lead = (1.0 - theta) * dt;
     let x_mid: Vec<Vector> = bodies
@@ -47,12 +92,16 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         b.v += dt * params.gravity;
     }
     contacts.clear();
+    let cohesion = Cohesion {
+        impulses: cohesion,
+        share: cohesion_share,
+    };
     contacts.extend(prepare(
-        bodies, &start, &x_mid, candidates, params, materials, warm_start, cohesion,
+        bodies, &start, &x_mid, candidates, params, dt, materials, warm_start, &cohesion,
     ));
     let tolerance = params.solver.tolerance(dt);
     let report = solve(bodies, contacts, tolerance, params.solver.max_iter);
-    let push = push_out(bodies, contacts, params);
+    let push = push_out(bodies, contacts, params, dt);
 
     warm_start.clear();
     let mut max_overlap = 0.0f64;
@@ -67,8 +116,8 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
             .map_or(0.0, |w| c.relative_velocity(w).dot(c.n));
         max_overlap = max_overlap.max(-(end_gap(c, &bodies.vel, theta, dt) + dt * pushed));
     }
-    *unconverged_steps += u64::from(!report.converged);
-    *stats = StepStats {
+    advance(bodies, &start, push.as_deref(), dt, theta);
+    StepStats {
         iterations: report.iterations,
         updates: report.updates,
         residual: report.residual,
@@ -76,9 +125,25 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         contacts: contacts.len(),
         active_contacts: active,
         max_overlap,
-        ..*stats
-    };
-    integrate(world, bodies, &start, push.as_deref(), dt, theta);
+        ..StepStats::default()
+    }
+}
+
+/// The cohesive impulses of the step's bridges, of which a sub-step takes its share.
+struct Cohesion<'a> {
+    impulses: &'a FxHashMap<u64, f64>,
+    share: f64,
+}
+
+impl Cohesion<'_> {
+    /// The cohesive impulse of the pair with key `key` over the sub-step (0 without a bridge).
+    fn of(&self, key: u64) -> f64 {
+        match self.impulses.get(&key) {
+            Some(&r_c) if self.share == 1.0 => r_c,
+            Some(&r_c) => r_c * self.share,
+            None => 0.0,
+        }
+    }
 }
 
 /// The gap at the end of the step, linearised: `g_m + theta dt u_n^{n+1}` (m).
@@ -94,8 +159,9 @@ fn push_out(
     bodies: &mut SolverBodies,
     contacts: &[Contact],
     params: &Params,
+    dt: f64,
 ) -> Option<Vec<BodyVelocity>> {
-    let (dt, theta) = (params.dt, params.solver.theta);
+    let theta = params.solver.theta;
     let limit = params.solver.max_push_speed * dt;
     let mut overlapping: Vec<Contact> = contacts
         .iter()
@@ -125,8 +191,9 @@ fn push_out(
     Some(std::mem::replace(&mut bodies.vel, velocities))
 }
 
-/// The contacts of the candidate pairs at the predicted configuration `x_mid`, warm started
-/// from the previous step's impulses, with the cohesive impulse of their bridge (0 if none).
+/// The contacts of the candidate pairs at the predicted configuration `x_mid` of a step of
+/// `dt` seconds, warm started from the previous step's impulses, with the cohesive impulse of
+/// their bridge (0 if none).
 #[allow(clippy::too_many_arguments)]
 fn prepare<'a>(
     bodies: &'a SolverBodies,
@@ -134,11 +201,12 @@ fn prepare<'a>(
     x_mid: &'a [Vector],
     candidates: &'a [[u32; 2]],
     params: &Params,
+    dt: f64,
     materials: &'a MaterialTable,
     warm_start: &'a WarmStart,
-    cohesion: &'a FxHashMap<u64, f64>,
+    cohesion: &'a Cohesion<'a>,
 ) -> impl Iterator<Item = Contact> + 'a {
-    let (dt, lead) = (params.dt, (1.0 - params.solver.theta) * params.dt);
+    let lead = (1.0 - params.solver.theta) * dt;
     let wall_poses: Vec<_> = (bodies.grains..bodies.len())
         .map(|k| pose(x_mid[k], rotate(bodies.q[k], bodies.vel[k].w, lead)))
         .collect();
@@ -194,7 +262,7 @@ fn prepare<'a>(
             inv_w_nn: 1.0 / w_nn,
             inv_w_tt: 1.0 / w_tt,
             mu: materials.friction(ma, mb),
-            r_c: cohesion.get(&key).copied().unwrap_or(0.0),
+            r_c: cohesion.of(key),
             mu_r_eff,
             r_eff,
             inv_w_rr,
@@ -210,19 +278,26 @@ fn prepare<'a>(
 }
 
 /// `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1} + w)` for every body, with `w` the
-/// push-out pseudo-velocity, written back to the world with the end-of-step velocities.
-fn integrate(
-    world: &mut World,
-    bodies: &SolverBodies,
+/// push-out pseudo-velocity, on the bodies' arrays.
+fn advance(
+    bodies: &mut SolverBodies,
     start: &[BodyVelocity],
     push: Option<&[BodyVelocity]>,
     dt: f64,
     theta: f64,
 ) {
-    for (k, &entity) in bodies.entity.iter().enumerate() {
+    for k in 0..bodies.len() {
         let (b0, b1) = (start[k], bodies.vel[k]);
         let v = (1.0 - theta) * b0.v + theta * b1.v + push.map_or(Vector::ZERO, |w| w[k].v);
         let w = (1.0 - theta) * b0.w + theta * b1.w;
+        bodies.x[k] += dt * v;
+        bodies.q[k] = rotate(bodies.q[k], w, dt);
+    }
+}
+
+/// Writes the bodies' positions, orientations and velocities back to the world.
+fn write_back(world: &mut World, bodies: &SolverBodies) {
+    for (k, &entity) in bodies.entity.iter().enumerate() {
         let (x, q, vel, ang) = world
             .query_one_mut::<(
                 &mut Position,
@@ -231,9 +306,9 @@ fn integrate(
                 &mut AngularVelocity,
             )>(entity)
             .expect("bodies are gathered from the world this step");
-        x.0 = bodies.x[k] + dt * v;
-        q.0 = rotate(bodies.q[k], w, dt);
-        vel.0 = b1.v;
-        ang.0 = b1.w;
+        x.0 = bodies.x[k];
+        q.0 = bodies.q[k];
+        vel.0 = bodies.vel[k].v;
+        ang.0 = bodies.vel[k].w;
     }
 }
