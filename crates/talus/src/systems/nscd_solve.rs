@@ -27,7 +27,10 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     let sub_steps = sub_steps(&res.bodies, &res.params);
     let h = res.params.dt / sub_steps as f64;
     let mut step = StepStats {
+        iterations: 0,
+        updates: 0,
         converged: true,
+        max_overlap: 0.0,
         sub_steps,
         ..res.stats
     };
