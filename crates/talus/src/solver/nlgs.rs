@@ -33,11 +33,11 @@ pub enum Tolerance {
     /// The relative change of the impulses over a sweep is below this, in both the
     /// quadratic-mean and the max norm (`model.md` section 4, LMGC90's criterion).
     Impulse(f64),
-    /// Only the active contacts are solved (the rule of MigFlow's queue-driven NLGS): a
-    /// contact whose update corrects its relative velocity by more than `tol / dt`, i.e.
-    /// moves its end-of-step gap by more than `tol` metres, wakes the other contacts of its
-    /// two grains; the solve ends when no contact is awake, so that work goes where the
-    /// contacts still change.
+    /// Only the active contacts are solved (after the rule of MigFlow's queue-driven NLGS):
+    /// a grain whose velocity was corrected by more than `tol / dt` since its contacts were
+    /// last woken, i.e. enough to move their end-of-step gaps by more than `tol` metres, wakes
+    /// its other contacts; the solve ends when no contact is awake, so that work goes where
+    /// the contacts still change.
     Displacement {
         /// Largest gap change (m).
         tol: f64,
@@ -123,10 +123,16 @@ fn sweep(
 }
 
 /// Sweeps the contacts in order, solving only the active ones: all of them at first, then
-/// those of a grain moved by an update that changed its contact's end-of-step gap by more
-/// than `tol` (m) (walls are not moved by impulses, so their contacts are not woken). Work
-/// goes where the contacts still change, as with MigFlow's queue, and the sweeps keep the
-/// memory order of the contacts. Ends when a sweep wakes no contact.
+/// those of a grain whose velocity the updates have corrected by more than `tol / dt` since
+/// its contacts were last woken (walls are not moved by impulses, so their contacts are not
+/// woken). Each update's correction `|W_aa dr|` counts for both its grains. Work goes where
+/// the contacts still change, as with MigFlow's queue, and the sweeps keep the memory order
+/// of the contacts. Ends when a sweep wakes no contact.
+///
+/// MigFlow wakes the neighbours only of a single update above the tolerance. Under a deep
+/// pile's weight the updates below it all push the same way, and what they add up to is
+/// never corrected: the deepest contacts of `paper-2d-dry` sank into each other by 1.2 r_min
+/// within 0.3 s of lift. Adding up each grain's corrections closes that gap.
 fn active_set(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
@@ -137,7 +143,10 @@ fn active_set(
     let m = contacts.len();
     let neighbours = ContactsOfGrains::new(bodies.grains, contacts);
     let mut active = vec![true; m];
-    let tol2 = (tol / dt).powi(2);
+    // the corrections each grain has had since it last woke its contacts (m/s)
+    let mut drift = vec![0.0f64; bodies.grains];
+    let tol_u = tol / dt;
+    let tol2 = tol_u * tol_u;
     let (mut updates, mut sweeps, mut woken) = (0u64, 0u32, true);
     while woken && sweeps < max_iter {
         woken = false;
@@ -148,11 +157,18 @@ fn active_set(
             active[k] = false;
             updates += 1;
             let (_, du2) = update(bodies, &mut contacts[k]);
-            if du2 > tol2 {
-                woken = true;
-                let c = &contacts[k];
-                for &other in neighbours.of(c.i).iter().chain(neighbours.of(c.j)) {
-                    active[other as usize] = other as usize != k;
+            let c = &contacts[k];
+            for b in [c.i, c.j] {
+                let Some(d) = drift.get_mut(b as usize) else {
+                    continue;
+                };
+                *d += du2.sqrt();
+                if du2 > tol2 || *d > tol_u {
+                    *d = 0.0;
+                    woken = true;
+                    for &other in neighbours.of(b) {
+                        active[other as usize] = other as usize != k;
+                    }
                 }
             }
         }
