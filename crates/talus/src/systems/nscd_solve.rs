@@ -141,11 +141,7 @@ struct Cohesion<'a> {
 impl Cohesion<'_> {
     /// The cohesive impulse of the pair with key `key` over the sub-step (0 without a bridge).
     fn of(&self, key: u64) -> f64 {
-        match self.impulses.get(&key) {
-            Some(&r_c) if self.share == 1.0 => r_c,
-            Some(&r_c) => r_c * self.share,
-            None => 0.0,
-        }
+        self.impulses.get(&key).map_or(0.0, |r_c| r_c * self.share)
     }
 }
 
