@@ -34,7 +34,7 @@ pub enum Tolerance {
     /// quadratic-mean and the max norm (`model.md` section 4, LMGC90's criterion).
     Impulse(f64),
     /// Only the active contacts are solved (after the rule of MigFlow's queue-driven NLGS):
-    /// a grain whose velocity was corrected by more than `tol / dt` since its contacts were
+    /// a grain whose velocity has changed by more than `tol / dt` since its contacts were
     /// last woken, i.e. enough to move their end-of-step gaps by more than `tol` metres, wakes
     /// its other contacts; the solve ends when no contact is awake, so that work goes where
     /// the contacts still change.
@@ -123,16 +123,20 @@ fn sweep(
 }
 
 /// Sweeps the contacts in order, solving only the active ones: all of them at first, then
-/// those of a grain whose velocity the updates have corrected by more than `tol / dt` since
-/// its contacts were last woken (walls are not moved by impulses, so their contacts are not
-/// woken). Each update's correction `|W_aa dr|` counts for both its grains. Work goes where
-/// the contacts still change, as with MigFlow's queue, and the sweeps keep the memory order
-/// of the contacts. Ends when a sweep wakes no contact.
+/// those of a grain whose velocity has changed by more than `tol / dt` at its surface
+/// (`|dv| + r |dw|`) since its contacts were last woken, or that took part in a single update
+/// whose correction `|W_aa dr|` was that large (walls are not moved by impulses, so their
+/// contacts are not woken). Work goes where the contacts still change, as with MigFlow's
+/// queue, and the sweeps keep the memory order of the contacts. Ends when a sweep wakes no
+/// contact.
 ///
 /// MigFlow wakes the neighbours only of a single update above the tolerance. Under a deep
 /// pile's weight the updates below it all push the same way, and what they add up to is
 /// never corrected: the deepest contacts of `paper-2d-dry` sank into each other by 1.2 r_min
-/// within 0.3 s of lift. Adding up each grain's corrections closes that gap.
+/// within 0.3 s of lift. Measuring each grain's net change since it last woke its contacts
+/// closes that gap: it is what moves their end-of-step gaps. Adding up the sizes of the
+/// corrections instead also closes it, but corrections that alternate in sign, as in a
+/// sliding cluster, then wake each other until `max_iter`.
 fn active_set(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
@@ -143,8 +147,8 @@ fn active_set(
     let m = contacts.len();
     let neighbours = ContactsOfGrains::new(bodies.grains, contacts);
     let mut active = vec![true; m];
-    // the corrections each grain has had since it last woke its contacts (m/s)
-    let mut drift = vec![0.0f64; bodies.grains];
+    // each grain's velocity when it last woke its contacts
+    let mut woke_at = bodies.vel[..bodies.grains].to_vec();
     let tol_u = tol / dt;
     let tol2 = tol_u * tol_u;
     let (mut updates, mut sweeps, mut woken) = (0u64, 0u32, true);
@@ -159,12 +163,15 @@ fn active_set(
             let (_, du2) = update(bodies, &mut contacts[k]);
             let c = &contacts[k];
             for b in [c.i, c.j] {
-                let Some(d) = drift.get_mut(b as usize) else {
+                let b_ = b as usize;
+                let Some(then) = woke_at.get_mut(b_) else {
                     continue;
                 };
-                *d += du2.sqrt();
-                if du2 > tol2 || *d > tol_u {
-                    *d = 0.0;
+                let now = bodies.vel[b_];
+                let change = (now.v - then.v).length()
+                    + bodies.radius[b_] * ang_norm2(now.w - then.w).sqrt();
+                if du2 > tol2 || change > tol_u {
+                    *then = now;
                     woken = true;
                     for &other in neighbours.of(b) {
                         active[other as usize] = other as usize != k;
