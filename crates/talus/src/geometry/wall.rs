@@ -13,7 +13,8 @@ pub enum WallShape {
     /// cylinder of `radius` in 3D, the two walls `x = -radius` and `x = radius` in 2D (the
     /// vertical cut of the cylinder). It spans heights `[-half_height, half_height]` and has
     /// no thickness: grains stay on the side their centre is on, inside or, having gone out
-    /// under the lifted enclosure, outside.
+    /// under the lifted enclosure, outside; a grain below or above it touches its rim, so that
+    /// no grain under the lifted enclosure is carried up into it.
     Enclosure {
         /// Inner radius (m).
         radius: f64,
@@ -74,15 +75,27 @@ impl WallShape {
                 let along = local.dot(UP);
                 let across = local - along * UP;
                 let rho = across.length();
-                if along.abs() > *half_height || rho == 0.0 {
+                if rho == 0.0 {
                     return None;
                 }
-                // the normal points to the side of the grain's centre
-                let side = if rho > *inner { 1.0 } else { -1.0 };
-                (
-                    (inner - rho).abs(),
-                    pose.transform_vector(side * across / rho),
-                )
+                let beyond = along.abs() - half_height;
+                if beyond > 0.0 {
+                    // below or above the enclosure: the nearest point is on its rim
+                    let rim = *inner * across / rho + along.signum() * *half_height * UP;
+                    let offset = local - rim;
+                    let d = offset.length();
+                    if d == 0.0 {
+                        return None;
+                    }
+                    (d, pose.transform_vector(offset / d))
+                } else {
+                    // the normal points to the side of the grain's centre
+                    let side = if rho > *inner { 1.0 } else { -1.0 };
+                    (
+                        (inner - rho).abs(),
+                        pose.transform_vector(side * across / rho),
+                    )
+                }
             }
         };
         Some(WallContact {
@@ -206,9 +219,25 @@ mod tests {
     }
 
     #[test]
-    fn a_grain_below_or_above_the_enclosure_does_not_touch_it() {
+    fn a_grain_below_or_above_the_enclosure_touches_its_rim() {
         let (shape, pose) = enclosure();
-        assert!(shape.contact(&pose, at(0.95, -1.01), 0.1).is_none());
-        assert!(shape.contact(&pose, at(1.05, 1.01), 0.1).is_none());
+        // 0.03 in from the rim and 0.04 below it: 0.05 from it, 0.05 into a grain of 0.1
+        let c = shape.contact(&pose, at(0.97, -1.04), 0.1).unwrap();
+        assert!((c.gap + 0.05).abs() < 1e-15);
+        assert!((c.normal - (-0.6 * Vector::X - 0.8 * UP)).length() < 1e-15);
+        assert!((c.point - at(0.97 + 0.06, -1.04 + 0.08)).length() < 1e-15);
+        // straight above the rim
+        let c = shape.contact(&pose, at(1.0, 1.5), 0.1).unwrap();
+        assert!((c.gap - 0.4).abs() < 1e-15);
+        assert_eq!(c.normal, UP);
+    }
+
+    #[test]
+    fn the_rim_continues_the_side() {
+        let (shape, pose) = enclosure();
+        let side = shape.contact(&pose, at(0.9, -1.0), 0.05).unwrap();
+        let rim = shape.contact(&pose, at(0.9, -1.0 - 1e-12), 0.05).unwrap();
+        assert!((side.gap - rim.gap).abs() < 1e-12);
+        assert!((side.normal - rim.normal).length() < 1e-10);
     }
 }
