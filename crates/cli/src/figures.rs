@@ -18,8 +18,6 @@ pub const EVOLUTION: &str = "figure-evolution.png";
 pub const FINAL: &str = "figure-final.png";
 /// The times (s) of the evolution figure's panels unless told otherwise: those of the paper.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.5, 0.75, 2.0, 4.0];
-/// Columns of panels in the evolution figure.
-pub const EVOLUTION_COLUMNS: u32 = 3;
 /// Pixel size of a plot.
 pub const PLOT_SIZE: (u32, u32) = (960, 600);
 
@@ -67,7 +65,8 @@ pub fn evolution(
             ))
         })
         .collect::<Result<Vec<_>>>()?;
-    let figure = talus_render::figure::evolution(&panels, EVOLUTION_COLUMNS);
+    let columns = talus_render::figure::evolution_columns(style.size);
+    let figure = talus_render::figure::evolution(&panels, columns);
     talus_render::save_png(&figure, path)?;
     Ok(panels.len())
 }

@@ -12,6 +12,13 @@ pub fn label_height(cell_height: u32) -> u32 {
     (cell_height / 12).clamp(16, 48)
 }
 
+/// Columns of an evolution figure of panels of `panel` (width, height) pixels: one for
+/// panels at least twice as wide as high (a 2D pile far wider than high reads best stacked,
+/// as in the paper's figure 3), three otherwise.
+pub fn evolution_columns(panel: (u32, u32)) -> u32 {
+    if panel.0 >= 2 * panel.1 { 1 } else { 3 }
+}
+
 /// Pixel size of [`evolution`]'s figure for `count` panels of at most `panel` (width, height)
 /// laid out in `columns` columns: `columns` is clamped to `1..=count`, and each cell is a
 /// label band of [`label_height`] above a panel, with [`GAP`] around every cell.

@@ -5,6 +5,14 @@ use talus_render::figure::{self, evolution, evolution_size};
 use talus_render::plot::line_plot;
 
 #[test]
+fn wide_panels_are_stacked_in_one_column() {
+    assert_eq!(figure::evolution_columns((1280, 400)), 1);
+    assert_eq!(figure::evolution_columns((800, 400)), 1);
+    assert_eq!(figure::evolution_columns((799, 400)), 3);
+    assert_eq!(figure::evolution_columns((1280, 720)), 3);
+}
+
+#[test]
 fn evolution_of_five_panels_has_the_layout_size() {
     let times = [0.0, 0.5, 0.75, 2.0, 4.0];
     let panels: Vec<(String, RgbaImage)> = (b'a'..)
