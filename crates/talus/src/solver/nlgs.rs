@@ -134,9 +134,10 @@ fn sweep(
 /// pile's weight the updates below it all push the same way, and what they add up to is
 /// never corrected: the deepest contacts of `paper-2d-dry` sank into each other by 1.2 r_min
 /// within 0.3 s of lift. Measuring each grain's net change since it last woke its contacts
-/// closes that gap: it is what moves their end-of-step gaps. Adding up the sizes of the
-/// corrections instead also closes it, but corrections that alternate in sign, as in a
-/// sliding cluster, then wake each other until `max_iter`.
+/// catches that sum, since it is what moves their end-of-step gaps. Adding up the sizes of
+/// the corrections instead catches it sooner, but corrections that alternate in sign, as in
+/// a sliding cluster, then wake each other until `max_iter`. Either way a pile at rest still
+/// creeps at about `tol / dt` (README, deviations).
 fn active_set(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
