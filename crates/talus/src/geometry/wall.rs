@@ -78,8 +78,7 @@ impl WallShape {
                 if rho == 0.0 {
                     return None;
                 }
-                let beyond = along.abs() - half_height;
-                if beyond > 0.0 {
+                if along.abs() > *half_height {
                     // below or above the enclosure: the nearest point is on its rim
                     let rim = *inner * across / rho + along.signum() * *half_height * UP;
                     let offset = local - rim;

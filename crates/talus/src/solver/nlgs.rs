@@ -164,13 +164,13 @@ fn active_set(
             let (_, du2) = update(bodies, &mut contacts[k]);
             let c = &contacts[k];
             for b in [c.i, c.j] {
-                let b_ = b as usize;
-                let Some(then) = woke_at.get_mut(b_) else {
+                let grain = b as usize;
+                let Some(then) = woke_at.get_mut(grain) else {
                     continue;
                 };
-                let now = bodies.vel[b_];
+                let now = bodies.vel[grain];
                 let change = (now.v - then.v).length()
-                    + bodies.radius[b_] * ang_norm2(now.w - then.w).sqrt();
+                    + bodies.radius[grain] * ang_norm2(now.w - then.w).sqrt();
                 if du2 > tol2 || change > tol_u {
                     *then = now;
                     woken = true;
