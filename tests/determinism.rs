@@ -16,4 +16,21 @@ in_both_dims! {
         let start = state_bits(&rained_box(11));
         assert!(a != start);
     }
+
+    #[test]
+    fn one_and_two_threads_give_bit_identical_states() {
+        // 4 000 grains in a box 4 times as wide, landing: enough contacts that the solver sweeps
+        // its strips on both threads
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut app = rained_box_of(5, 4000, 4.0);
+                app.run_until(0.03);
+                (state_bits(&app), app.resources.stats.contacts)
+            })
+        };
+        let ((one, contacts), (two, _)) = (run(1), run(2));
+        assert!(contacts >= talus::solver::PARALLEL_CONTACTS, "{contacts} contacts");
+        assert!(one == two, "1 and 2 threads differ");
+    }
 }

@@ -106,9 +106,16 @@ fn first_grain(app: &App) -> (Vector, Vector) {
 /// enclosure (2D: a box 10 mm wide; 3D: a cylinder 4 mm across) on a floor.
 #[allow(dead_code)]
 fn rained_box(seed: u64) -> App {
+    rained_box_of(seed, 500, 1.0)
+}
+
+/// `grains` grains with the paper's radii dropped at random into [`rained_box`]'s enclosure
+/// made `widen` times as wide (3D: across).
+#[allow(dead_code)]
+fn rained_box_of(seed: u64, grains: usize, widen: f64) -> App {
     use talus::scenes::{Region, random_fill};
     let (r_min, r_max) = (1.5e-4, 3e-4);
-    let radius = if DIM == 2 { 5e-3 } else { 2e-3 };
+    let radius = widen * if DIM == 2 { 5e-3 } else { 2e-3 };
     let mut app = app_with(0.4, Params::default());
     add_floor(&mut app);
     let shape = WallShape::Enclosure { radius, half_height: 0.05 };
@@ -119,7 +126,7 @@ fn rained_box(seed: u64) -> App {
     let mut max = Vector::splat(half);
     min += (0.0 - min.dot(UP)) * UP;
     max += (top - max.dot(UP)) * UP;
-    for (x, r) in random_fill(Region { min, max }, 500, r_min, r_max, seed).unwrap() {
+    for (x, r) in random_fill(Region { min, max }, grains, r_min, r_max, seed).unwrap() {
         app.spawn_grain(grain_at(x, r));
     }
     app

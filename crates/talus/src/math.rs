@@ -195,3 +195,15 @@ pub fn to_xyz(v: Vector) -> [f64; 3] {
     xyz[..DIM].copy_from_slice(&v.to_array());
     xyz
 }
+
+/// A reproducible sequence of numbers uniform in [0, 1) from `seed`, for the unit tests'
+/// random scenes (a linear congruential generator: no dependency, the same on every machine).
+#[cfg(test)]
+pub(crate) fn uniform_sequence(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -6,6 +6,7 @@
 //! scene: a grain flung far away costs one more cell, not a larger array.
 
 use crate::math::{DIM, Vector};
+use rayon::prelude::*;
 
 /// Bits of a cell coordinate in a packed key.
 const BITS: u32 = 64 / DIM as u32;
@@ -32,36 +33,44 @@ impl CellGrid {
                 .enumerate()
                 .map(|(i, &x)| (key(cell_of(x, cell_size)), i as u32)),
         );
-        self.entries.sort_unstable();
+        // unique entries, so the order is the same whatever the threads
+        self.entries.par_sort_unstable();
     }
 
-    /// Calls `f(i, j)` once for every pair of grains `i < j` in the same or neighbouring cells,
-    /// in a deterministic order.
-    pub fn for_each_pair(&self, positions: &[Vector], mut f: impl FnMut(u32, u32)) {
+    /// Every pair of grains `[i, j]`, `i < j`, in the same or neighbouring cells for which
+    /// `keep(i, j)`, once each; the cells are searched on the pool's threads, and the order is
+    /// the cells' whatever the threads.
+    pub fn pairs(
+        &self,
+        positions: &[Vector],
+        keep: impl Fn(u32, u32) -> bool + Sync,
+    ) -> Vec<[u32; 2]> {
         let runs = self.runs();
-        for (r, &(start, end)) in runs.iter().enumerate() {
-            let home = &self.entries[start..end];
-            for (a, &(_, i)) in home.iter().enumerate() {
-                for &(_, j) in &home[a + 1..] {
-                    f(i.min(j), i.max(j));
+        let pair = |i: u32, j: u32| keep(i.min(j), i.max(j)).then_some([i.min(j), i.max(j)]);
+        runs.par_iter()
+            .enumerate()
+            .flat_map_iter(|(r, &(start, end))| {
+                let home = &self.entries[start..end];
+                let mut found = Vec::new();
+                for (a, &(_, i)) in home.iter().enumerate() {
+                    found.extend(home[a + 1..].iter().filter_map(|&(_, j)| pair(i, j)));
                 }
-            }
-            let cell = cell_of(positions[home[0].1 as usize], self.cell_size);
-            for offset in HALF_SHELL {
-                let neighbour = key(add(cell, offset));
-                let Ok(n) =
-                    runs[r + 1..].binary_search_by_key(&neighbour, |&(s, _)| self.entries[s].0)
-                else {
-                    continue;
-                };
-                let (ns, ne) = runs[r + 1 + n];
-                for &(_, i) in home {
-                    for &(_, j) in &self.entries[ns..ne] {
-                        f(i.min(j), i.max(j));
+                let cell = cell_of(positions[home[0].1 as usize], self.cell_size);
+                for offset in HALF_SHELL {
+                    let neighbour = key(add(cell, offset));
+                    let Ok(n) =
+                        runs[r + 1..].binary_search_by_key(&neighbour, |&(s, _)| self.entries[s].0)
+                    else {
+                        continue;
+                    };
+                    let (ns, ne) = runs[r + 1 + n];
+                    for &(_, i) in home {
+                        found.extend(self.entries[ns..ne].iter().filter_map(|&(_, j)| pair(i, j)));
                     }
                 }
-            }
-        }
+                found
+            })
+            .collect()
     }
 
     /// The `[start, end)` ranges of `entries` that share one cell, in key order.
@@ -132,31 +141,22 @@ mod tests {
     /// The grid finds exactly the pairs a brute-force search finds.
     #[test]
     fn grid_pairs_match_brute_force() {
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::math::uniform_sequence(12345);
         let positions: Vec<Vector> = (0..400)
             .map(|_| Vector::from_array(std::array::from_fn(|_| next() * 2.0 - 1.0)))
             .collect();
         let reach = 0.17;
         let mut grid = CellGrid::default();
         grid.build(&positions, reach);
-        let mut found = Vec::new();
-        grid.for_each_pair(&positions, |i, j| {
-            if positions[i as usize].distance(positions[j as usize]) <= reach {
-                found.push((i, j));
-            }
+        let mut found = grid.pairs(&positions, |i, j| {
+            positions[i as usize].distance(positions[j as usize]) <= reach
         });
         found.sort_unstable();
         let mut expected = Vec::new();
         for i in 0..positions.len() {
             for j in i + 1..positions.len() {
                 if positions[i].distance(positions[j]) <= reach {
-                    expected.push((i as u32, j as u32));
+                    expected.push([i as u32, j as u32]);
                 }
             }
         }

@@ -73,7 +73,12 @@ impl Contact {
     /// `u = (v_j + w_j x a_j) - (v_i + w_i x a_i)`.
     #[inline(always)]
     pub fn relative_velocity(&self, vel: &[BodyVelocity]) -> Vector {
-        let (bi, bj) = (vel[self.i as usize], vel[self.j as usize]);
+        self.relative_velocity_of([vel[self.i as usize], vel[self.j as usize]])
+    }
+
+    /// [`Contact::relative_velocity`] from the velocities of `i` and `j`.
+    #[inline(always)]
+    pub fn relative_velocity_of(&self, [bi, bj]: [BodyVelocity; 2]) -> Vector {
         (bj.v + spin(bj.w, self.a_j)) - (bi.v + spin(bi.w, self.a_i))
     }
 

@@ -3,9 +3,10 @@
 //! the result back once.
 
 mod bodies;
+mod colour;
 mod contact;
 mod nlgs;
 
 pub use bodies::{BodyVelocity, SolverBodies};
 pub use contact::{Contact, Impulse, WarmStart, pair_key};
-pub use nlgs::{SolveReport, Tolerance, solve};
+pub use nlgs::{PARALLEL_CONTACTS, SolveReport, Tolerance, solve};

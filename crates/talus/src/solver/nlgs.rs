@@ -24,8 +24,12 @@
 //! Each update applies the impulse change to both bodies at once (walls have zero inverse
 //! mass, so they need no branch).
 
-use super::{Contact, SolverBodies};
+use super::colour::{Disjoint, Strip, neighbours_before, strips, sweep_order};
+use super::{BodyVelocity, Contact, SolverBodies};
 use crate::math::{AngVector, ang_norm2, cross, rolling_part};
+use std::sync::atomic::Ordering::{Acquire, Relaxed, Release};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize};
+use std::sync::{Mutex, PoisonError};
 
 /// When the sweeps stop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,11 +69,12 @@ pub struct SolveReport {
 /// Applies the current impulses of `contacts` to the bodies' velocities (the warm start).
 pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
     for c in contacts {
-        let p = c.impulse.r_n * c.n + c.impulse.r_t;
-        push(bodies, c, p);
+        let mut ends = Ends::load(c, |b| bodies.vel[b], &bodies.inv_mass, &bodies.inv_inertia);
+        ends.push(c, c.impulse.r_n * c.n + c.impulse.r_t);
         if c.mu_r_eff > 0.0 {
-            push_moment(bodies, c, c.impulse.m_r);
+            ends.push_moment(c.impulse.m_r);
         }
+        ends.store(c, bodies.grains, |b, v| bodies.vel[b] = v);
     }
 }
 
@@ -100,7 +105,7 @@ fn sweep(
     while report.iterations < max_iter {
         let (mut sum_dr2, mut sum_r2, mut max_dr2, mut max_r2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for c in contacts.iter_mut() {
-            let (dr2, _) = update(bodies, c);
+            let (dr2, _) = update_in(bodies, c);
             let r2 = c.impulse_norm2();
             sum_dr2 += dr2;
             sum_r2 += r2;
@@ -122,13 +127,15 @@ fn sweep(
     report
 }
 
-/// Sweeps the contacts in order, solving only the active ones: all of them at first, then
-/// those of a grain whose velocity has changed by more than `tol / dt` at its surface
-/// (`|dv| + r |dw|`) since its contacts were last woken, or that took part in a single update
-/// whose correction `|W_aa dr|` was that large (walls are not moved by impulses, so their
-/// contacts are not woken). Work goes where the contacts still change, as with MigFlow's
-/// queue, and the sweeps keep the memory order of the contacts. Ends when a sweep wakes no
-/// contact.
+/// Sweeps the contacts strip by strip (`colour.rs`: slices along the first axis, several at
+/// once on the pool's threads when there are at least [`PARALLEL_CONTACTS`]), each strip in
+/// memory order, solving only the active contacts: all of them at first, then those of a
+/// grain whose velocity has changed by more than `tol / dt` at its surface (`|dv| + r |dw|`)
+/// since its contacts were last woken, or that took part in a single update whose correction
+/// `|W_aa dr|` was that large (walls are not moved by impulses, so their contacts are not
+/// woken). Work goes where the contacts still change, as with MigFlow's queue. A woken
+/// contact is solved in the same sweep if it comes after the one that woke it, else in the
+/// next. Ends when a sweep wakes no contact.
 ///
 /// MigFlow wakes the neighbours only of a single update above the tolerance. Under a deep
 /// pile's weight the updates below it all push the same way, and what they add up to is
@@ -146,48 +153,243 @@ fn active_set(
     max_iter: u32,
 ) -> SolveReport {
     let m = contacts.len();
-    let neighbours = ContactsOfGrains::new(bodies.grains, contacts);
-    let mut active = vec![true; m];
-    // each grain's velocity when it last woke its contacts
-    let mut woke_at = bodies.vel[..bodies.grains].to_vec();
-    let tol_u = tol / dt;
-    let tol2 = tol_u * tol_u;
+    let strips = strips(bodies, contacts);
+    let mut local = LocalBodies::new(bodies, contacts);
+    let grains = local.grains;
+    let neighbours = ContactsOfGrains::new(grains, contacts);
+    let active: Vec<AtomicBool> = (0..m).map(|_| AtomicBool::new(true)).collect();
+    let mut woke_at = local.vel[..grains].to_vec();
+    let sweep = StripSweep {
+        vel: Disjoint::new(&mut local.vel),
+        woke_at: Disjoint::new(&mut woke_at),
+        inv_mass: &local.inv_mass,
+        inv_inertia: &local.inv_inertia,
+        radius: &local.radius,
+        grains,
+        neighbours: &neighbours,
+        active: &active,
+        tol_u: tol / dt,
+        order: sweep_order(&strips),
+        done: (0..strips.len()).map(|_| AtomicU32::new(0)).collect(),
+        strips: split(contacts, &strips),
+        ranks: strips,
+    };
+    let threads = if m >= PARALLEL_CONTACTS {
+        rayon::current_num_threads()
+    } else {
+        1
+    };
     let (mut updates, mut sweeps, mut woken) = (0u64, 0u32, true);
     while woken && sweeps < max_iter {
-        woken = false;
-        for k in 0..m {
-            if !active[k] {
-                continue;
-            }
-            active[k] = false;
-            updates += 1;
-            let (_, du2) = update(bodies, &mut contacts[k]);
-            let c = &contacts[k];
-            for b in [c.i, c.j] {
-                let grain = b as usize;
-                let Some(then) = woke_at.get_mut(grain) else {
-                    continue;
-                };
-                let now = bodies.vel[grain];
-                let change = (now.v - then.v).length()
-                    + bodies.radius[grain] * ang_norm2(now.w - then.w).sqrt();
-                if du2 > tol2 || change > tol_u {
-                    *then = now;
-                    woken = true;
-                    for &other in neighbours.of(b) {
-                        active[other as usize] = other as usize != k;
-                    }
-                }
-            }
-        }
         sweeps += 1;
+        let (n, w) = sweep.sweep(sweeps, threads);
+        updates += n;
+        woken = w;
     }
+    drop(sweep);
+    local.give_back(bodies, contacts);
     SolveReport {
         iterations: updates.div_ceil(m.max(1) as u64) as u32,
         updates,
         residual: 0.0,
         residual_max: 0.0,
         converged: !woken,
+    }
+}
+
+/// The bodies of a solve's contacts, numbered in the order the contacts (sorted by strip)
+/// first name them, walls last: the grains a strip touches lie together in memory, so that
+/// the threads sweeping other strips do not share their cache lines.
+struct LocalBodies {
+    /// The body index of each local one.
+    global: Vec<u32>,
+    /// Grains among them (the first).
+    grains: usize,
+    vel: Vec<BodyVelocity>,
+    inv_mass: Vec<f64>,
+    inv_inertia: Vec<f64>,
+    radius: Vec<f64>,
+}
+
+impl LocalBodies {
+    /// The bodies of `contacts`, whose ends it renumbers.
+    fn new(bodies: &SolverBodies, contacts: &mut [Contact]) -> Self {
+        let mut local_of = vec![u32::MAX; bodies.len()];
+        let mut global = Vec::with_capacity(bodies.len());
+        for c in contacts.iter() {
+            for b in [c.i, c.j] {
+                if (b as usize) < bodies.grains && local_of[b as usize] == u32::MAX {
+                    local_of[b as usize] = global.len() as u32;
+                    global.push(b);
+                }
+            }
+        }
+        let grains = global.len();
+        for (wall, local) in local_of.iter_mut().enumerate().skip(bodies.grains) {
+            *local = global.len() as u32;
+            global.push(wall as u32);
+        }
+        for c in contacts.iter_mut() {
+            (c.i, c.j) = (local_of[c.i as usize], local_of[c.j as usize]);
+        }
+        let gathered = |array: &[f64]| global.iter().map(|&b| array[b as usize]).collect();
+        LocalBodies {
+            vel: global.iter().map(|&b| bodies.vel[b as usize]).collect(),
+            inv_mass: gathered(&bodies.inv_mass),
+            inv_inertia: gathered(&bodies.inv_inertia),
+            radius: gathered(&bodies.radius),
+            global,
+            grains,
+        }
+    }
+
+    /// Writes the grains' velocities back to `bodies`, and the body indices back to
+    /// `contacts`.
+    fn give_back(self, bodies: &mut SolverBodies, contacts: &mut [Contact]) {
+        for (&b, &v) in self.global[..self.grains].iter().zip(&self.vel) {
+            bodies.vel[b as usize] = v;
+        }
+        for c in contacts.iter_mut() {
+            (c.i, c.j) = (self.global[c.i as usize], self.global[c.j as usize]);
+        }
+    }
+}
+
+/// With fewer contacts than this the strips are swept on one thread: the threads would cost
+/// more than they share.
+pub const PARALLEL_CONTACTS: usize = 4096;
+
+/// The strips' contacts, each slice locked by the thread that sweeps it (never contended:
+/// each is taken up once a sweep).
+fn split<'a>(contacts: &'a mut [Contact], strips: &[Strip]) -> Vec<Mutex<&'a mut [Contact]>> {
+    let mut slices = Vec::with_capacity(strips.len());
+    let (mut rest, mut at) = (contacts, 0);
+    for strip in strips {
+        let (_, tail) = rest.split_at_mut(strip.contacts.start - at);
+        let (slice, tail) = tail.split_at_mut(strip.contacts.len());
+        slices.push(Mutex::new(slice));
+        (rest, at) = (tail, strip.contacts.end);
+    }
+    slices
+}
+
+/// The state of the active set's sweeps, shared by the threads that sweep the strips.
+struct StripSweep<'a> {
+    vel: Disjoint<'a, BodyVelocity>,
+    /// Each grain's velocity when it last woke its contacts.
+    woke_at: Disjoint<'a, BodyVelocity>,
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
+    radius: &'a [f64],
+    grains: usize,
+    neighbours: &'a ContactsOfGrains,
+    active: &'a [AtomicBool],
+    /// `tol / dt` (m/s).
+    tol_u: f64,
+    ranks: Vec<Strip>,
+    strips: Vec<Mutex<&'a mut [Contact]>>,
+    /// The order in which the strips are taken up ([`sweep_order`]).
+    order: Vec<usize>,
+    /// The last sweep each strip finished.
+    done: Vec<AtomicU32>,
+}
+
+impl StripSweep<'_> {
+    /// Sweep number `sweep` (from 1) on `threads` threads of the pool: each takes up the next
+    /// strip in [`sweep_order`], waits until the strips it shares grains with and that come
+    /// before it are done, and sweeps it; returns the updates done and whether any woke
+    /// others.
+    fn sweep(&self, sweep: u32, threads: usize) -> (u64, bool) {
+        let next = AtomicUsize::new(0);
+        let (updates, woken) = (AtomicU64::new(0), AtomicBool::new(false));
+        let work = || {
+            while let Some(&p) = self.order.get(next.fetch_add(1, Relaxed)) {
+                for q in neighbours_before(&self.ranks, p) {
+                    // an even strip never waits, and it was taken up before this one; its
+                    // thread may have been put off the core, hence the yield
+                    for spins in 0u32.. {
+                        if self.done[q].load(Acquire) == sweep {
+                            break;
+                        }
+                        if spins < 1 << 10 {
+                            std::hint::spin_loop();
+                        } else {
+                            std::thread::yield_now();
+                        }
+                    }
+                }
+                let mut slice = self.strips[p]
+                    .lock()
+                    .unwrap_or_else(PoisonError::into_inner);
+                let (n, w) = self.sweep_strip(self.ranks[p].contacts.start, &mut slice);
+                updates.fetch_add(n, Relaxed);
+                woken.fetch_or(w, Relaxed);
+                self.done[p].store(sweep, Release);
+            }
+        };
+        if threads > 1 {
+            rayon::broadcast(|_| work());
+        } else {
+            work();
+        }
+        (updates.into_inner(), woken.into_inner())
+    }
+
+    /// Solves the active contacts of one strip, `contacts` from index `start`, in order;
+    /// returns the updates done and whether any woke others.
+    fn sweep_strip(&self, start: usize, contacts: &mut [Contact]) -> (u64, bool) {
+        let (mut updates, mut woke) = (0, false);
+        for (k, c) in (start..).zip(contacts) {
+            // a load and a store, not a swap: no other thread touches this flag meanwhile,
+            // and a locked swap on every contact scanned costs a third of the sweep
+            if self.active[k].load(Relaxed) {
+                self.active[k].store(false, Relaxed);
+                #[allow(unsafe_code)]
+                // SAFETY: the strips swept at once share no grain (`sweep`)
+                let w = unsafe { self.visit(k, c) };
+                (updates, woke) = (updates + 1, woke | w);
+            }
+        }
+        (updates, woke)
+    }
+
+    /// Solves contact `k`, then wakes the contacts of its grains whose velocity changed
+    /// enough; returns whether it woke any.
+    ///
+    /// # Safety
+    /// No other thread may touch the velocities of this contact's grains meanwhile, nor
+    /// the flag of a contact of theirs.
+    #[allow(unsafe_code)]
+    #[inline(always)]
+    unsafe fn visit(&self, k: usize, c: &mut Contact) -> bool {
+        // SAFETY: walls are only read, and the grains are this thread's (the caller's promise)
+        let mut ends = Ends::load(
+            c,
+            |b| unsafe { self.vel.get(b) },
+            self.inv_mass,
+            self.inv_inertia,
+        );
+        let (_, du2) = update(&mut ends, c);
+        let mut woke = false;
+        for (b, now) in [c.i, c.j].into_iter().zip(ends.vel) {
+            let grain = b as usize;
+            if grain >= self.grains {
+                continue;
+            }
+            // SAFETY: as above
+            unsafe { self.vel.set(grain, now) };
+            let then = unsafe { self.woke_at.get(grain) };
+            let change =
+                (now.v - then.v).length() + self.radius[grain] * ang_norm2(now.w - then.w).sqrt();
+            if du2 > self.tol_u * self.tol_u || change > self.tol_u {
+                unsafe { self.woke_at.set(grain, now) };
+                woke = true;
+                for &other in self.neighbours.of(b) {
+                    self.active[other as usize].store(other as usize != k, Relaxed);
+                }
+            }
+        }
+        woke
     }
 }
 
@@ -233,12 +435,75 @@ impl ContactsOfGrains {
     }
 }
 
+/// The velocities of a contact's bodies `i` and `j`, with their inverse masses and inertias:
+/// what one update reads and changes.
+struct Ends {
+    vel: [BodyVelocity; 2],
+    inv_mass: [f64; 2],
+    inv_inertia: [f64; 2],
+}
+
+impl Ends {
+    /// The ends of `c`, their velocities read with `vel`.
+    #[inline(always)]
+    fn load(
+        c: &Contact,
+        vel: impl Fn(usize) -> BodyVelocity,
+        inv_mass: &[f64],
+        inv_inertia: &[f64],
+    ) -> Self {
+        let (i, j) = (c.i as usize, c.j as usize);
+        Ends {
+            vel: [vel(i), vel(j)],
+            inv_mass: [inv_mass[i], inv_mass[j]],
+            inv_inertia: [inv_inertia[i], inv_inertia[j]],
+        }
+    }
+
+    /// Writes the velocities of the grain ends of `c` back with `set` (a wall's is unchanged).
+    #[inline(always)]
+    fn store(&self, c: &Contact, grains: usize, mut set: impl FnMut(usize, BodyVelocity)) {
+        for (b, v) in [c.i, c.j].into_iter().zip(self.vel) {
+            if (b as usize) < grains {
+                set(b as usize, v);
+            }
+        }
+    }
+
+    /// Applies the impulse `p` to body `j` and its opposite to body `i`.
+    #[inline(always)]
+    fn push(&mut self, c: &Contact, p: crate::Vector) {
+        let [bi, bj] = &mut self.vel;
+        let ([mi, mj], [ji, jj]) = (self.inv_mass, self.inv_inertia);
+        bj.v += mj * p;
+        bj.w += jj * cross(c.a_j, p);
+        bi.v -= mi * p;
+        bi.w -= ji * cross(c.a_i, p);
+    }
+
+    /// Applies the impulse-moment `m` to body `j` and its opposite to body `i`.
+    #[inline(always)]
+    fn push_moment(&mut self, m: AngVector) {
+        let [bi, bj] = &mut self.vel;
+        bj.w += self.inv_inertia[1] * m;
+        bi.w -= self.inv_inertia[0] * m;
+    }
+}
+
+/// One [`update`] on the bodies' own arrays, for the sweeps on one thread.
+fn update_in(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
+    let mut ends = Ends::load(c, |b| bodies.vel[b], &bodies.inv_mass, &bodies.inv_inertia);
+    let changes = update(&mut ends, c);
+    ends.store(c, bodies.grains, |b, v| bodies.vel[b] = v);
+    changes
+}
+
 /// The local Signorini–Coulomb update of one contact, then its rolling resistance if any;
 /// returns the squared changes of the impulse (as [`Contact::impulse_norm2`] counts it) and
 /// of the contact's own relative velocity `W_aa dr` (the rolling part as `r_eff W_rr dm_r`).
-#[inline]
-fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
-    let u = c.relative_velocity(&bodies.vel);
+#[inline(always)]
+fn update(ends: &mut Ends, c: &mut Contact) -> (f64, f64) {
+    let u = c.relative_velocity_of(ends.vel);
     let u_n = u.dot(c.n);
     let u_t = u - u_n * c.n;
     let old = c.impulse;
@@ -251,18 +516,18 @@ fn update(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
     c.impulse.r_t = r_t;
     let (dr_n, dr_t) = (r_n - old.r_n, r_t - old.r_t);
     let dp = dr_n * c.n + dr_t;
-    push(bodies, c, dp);
+    ends.push(c, dp);
     let mut du2 = (dr_n / c.inv_w_nn).powi(2) + dr_t.length_squared() / (c.inv_w_tt * c.inv_w_tt);
     let mut dr2 = dp.length_squared();
     if c.mu_r_eff > 0.0 {
         // m_r^+ = proj_{|.| <= mu_r r_eff (r_n - r_c)} (m_r - w / W_rr), with the angular
         // velocities the push above left: a Gauss–Seidel step within the contact
-        let (w_i, w_j) = (bodies.vel[c.i as usize].w, bodies.vel[c.j as usize].w);
-        let trial = old.m_r - rolling_part(w_j - w_i, c.n) * c.inv_w_rr;
+        let [b_i, b_j] = ends.vel;
+        let trial = old.m_r - rolling_part(b_j.w - b_i.w, c.n) * c.inv_w_rr;
         let m_r = project(trial, ang_norm2(trial), c.mu_r_eff * (r_n - c.r_c));
         let dm = m_r - old.m_r;
         c.impulse.m_r = m_r;
-        push_moment(bodies, c, dm);
+        ends.push_moment(dm);
         let dm2 = ang_norm2(dm);
         dr2 += dm2 / (c.r_eff * c.r_eff);
         du2 += dm2 * (c.r_eff / c.inv_w_rr).powi(2);
@@ -279,24 +544,4 @@ fn project<T: std::ops::Mul<f64, Output = T>>(trial: T, length2: f64, bound: f64
     } else {
         trial
     }
-}
-
-/// Applies the impulse `p` to body `j` and its opposite to body `i`.
-#[inline(always)]
-fn push(bodies: &mut SolverBodies, c: &Contact, p: crate::Vector) {
-    let (i, j) = (c.i as usize, c.j as usize);
-    let (mi, mj) = (bodies.inv_mass[i], bodies.inv_mass[j]);
-    let (ji, jj) = (bodies.inv_inertia[i], bodies.inv_inertia[j]);
-    bodies.vel[j].v += mj * p;
-    bodies.vel[j].w += jj * cross(c.a_j, p);
-    bodies.vel[i].v -= mi * p;
-    bodies.vel[i].w -= ji * cross(c.a_i, p);
-}
-
-/// Applies the impulse-moment `m` to body `j` and its opposite to body `i`.
-#[inline(always)]
-fn push_moment(bodies: &mut SolverBodies, c: &Contact, m: AngVector) {
-    let (i, j) = (c.i as usize, c.j as usize);
-    bodies.vel[j].w += bodies.inv_inertia[j] * m;
-    bodies.vel[i].w -= bodies.inv_inertia[i] * m;
 }

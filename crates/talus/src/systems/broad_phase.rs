@@ -7,6 +7,7 @@ use crate::math::pose;
 use crate::resources::Resources;
 use crate::solver::{BodyVelocity, SolverBodies, pair_key};
 use hecs::{Entity, World};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 /// Fills `res.bodies` from the world (grains sorted by id, then walls) and lists in
@@ -38,22 +39,19 @@ pub fn broad_phase(world: &mut World, res: &mut Resources) {
                 .get(&pair_key(bodies.id[i], bodies.id[j]))
                 .is_some_and(|&d| gap <= d)
     };
-    candidates.clear();
-
     let positions = &bodies.x[..bodies.grains];
     grid.build(positions, 2.0 * bodies.max_radius() + search);
-    grid.for_each_pair(positions, |i, j| {
+    *candidates = grid.pairs(positions, |i, j| {
         let (iu, ju) = (i as usize, j as usize);
-        if gap(bodies, iu, ju).is_some_and(|g| keep(iu, ju, g)) {
-            candidates.push([i, j]);
-        }
+        gap(bodies, iu, ju).is_some_and(|g| keep(iu, ju, g))
     });
     for wall in bodies.grains..bodies.len() {
-        for j in 0..bodies.grains {
-            if gap(bodies, wall, j).is_some_and(|g| keep(wall, j, g)) {
-                candidates.push([wall as u32, j as u32]);
-            }
-        }
+        candidates.par_extend(
+            (0..bodies.grains)
+                .into_par_iter()
+                .filter(|&j| gap(bodies, wall, j).is_some_and(|g| keep(wall, j, g)))
+                .map(|j| [wall as u32, j as u32]),
+        );
     }
 }
 

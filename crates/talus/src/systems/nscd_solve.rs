@@ -17,6 +17,7 @@ use crate::params::Params;
 use crate::resources::{Resources, StepStats};
 use crate::solver::{BodyVelocity, Contact, Impulse, SolverBodies, WarmStart, pair_key, solve};
 use hecs::World;
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 /// Solves the contact problem of the step, integrates the bodies and writes them back. A step
@@ -99,7 +100,7 @@ fn sub_step(res: &mut Resources, h: f64, cohesion_share: f64) -> StepStats {
         impulses: cohesion,
         share: cohesion_share,
     };
-    contacts.extend(prepare(
+    contacts.par_extend(prepare(
         bodies, &start, &x_mid, candidates, params, dt, materials, warm_start, &cohesion,
     ));
     let tolerance = params.solver.tolerance(dt);
@@ -204,12 +205,12 @@ fn prepare<'a>(
     materials: &'a MaterialTable,
     warm_start: &'a WarmStart,
     cohesion: &'a Cohesion<'a>,
-) -> impl Iterator<Item = Contact> + 'a {
+) -> impl ParallelIterator<Item = Contact> + 'a {
     let lead = (1.0 - params.solver.theta) * dt;
     let wall_poses: Vec<_> = (bodies.grains..bodies.len())
         .map(|k| pose(x_mid[k], rotate(bodies.q[k], bodies.vel[k].w, lead)))
         .collect();
-    candidates.iter().filter_map(move |&[i, j]| {
+    candidates.par_iter().filter_map(move |&[i, j]| {
         let (iu, ju) = (i as usize, j as usize);
         let r_j = bodies.radius[ju];
         let (n, gap, a_i, r_eff) = if iu < bodies.grains {
