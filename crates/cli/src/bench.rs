@@ -168,6 +168,8 @@ pub struct Timing {
     pub grains: usize,
     /// Width of the enclosure (m).
     pub width_m: f64,
+    /// Threads of the pool it ran on.
+    pub threads: usize,
     /// Wall-clock time of the settling (s).
     pub settle_s: f64,
     /// Simulated time of the lift (s).
@@ -260,21 +262,23 @@ pub fn time(case: Case, duration: Option<f64>, out: &Path) -> Result<Timing> {
         name: case.name(),
         grains: case.grains,
         width_m,
+        threads: rayon::current_num_threads(),
         ..timing
     })
 }
 
 /// The header of [`row`].
-pub const HEADER: &str = "case,grains,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,max_overlap_rel,unconverged_steps";
+pub const HEADER: &str = "case,grains,threads,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,max_overlap_rel,unconverged_steps";
 
 /// A case's line of `bench.csv` and of the printed table.
 pub fn row(t: &Timing) -> String {
     let mut line = String::new();
     write!(
         line,
-        "{},{},{:.6},{:.1},{:.3},{},{:.1},{:.1},{:.0},{:.2},{:.1},{:.2e},{}",
+        "{},{},{},{:.6},{:.1},{:.3},{},{:.1},{:.1},{:.0},{:.2},{:.1},{:.2e},{}",
         t.name,
         t.grains,
+        t.threads,
         t.width_m,
         t.settle_s,
         t.simulated_s,
