@@ -96,6 +96,15 @@ pub fn neighbours_before(strips: &[Strip], p: usize) -> impl Iterator<Item = usi
     })
 }
 
+/// The strips that share grains with strip `p` and are swept after it within a sweep: for an
+/// even strip, its neighbours of odd rank; none for an odd strip.
+pub fn neighbours_after(strips: &[Strip], p: usize) -> impl Iterator<Item = usize> + '_ {
+    let rank = strips[p].rank;
+    [p.wrapping_sub(1), p + 1].into_iter().filter(move |&q| {
+        rank & 1 == 0 && strips.get(q).is_some_and(|n| n.rank.abs_diff(rank) == 1)
+    })
+}
+
 /// A slice whose elements the contacts of one colour read and write from several threads at
 /// once, each element by at most one of them: what the colouring guarantees for the grains'
 /// velocities. Safe Rust cannot split a slice at indices known only at run time, hence the
@@ -161,6 +170,8 @@ mod tests {
             a_j: Vector::ZERO,
             gap: 0.0,
             bias: 0.0,
+            inv_mass: [0.0; 2],
+            inv_inertia: [0.0; 2],
             inv_w_nn: 0.0,
             inv_w_tt: 0.0,
             mu: 0.0,

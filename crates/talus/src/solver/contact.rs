@@ -44,6 +44,12 @@ pub struct Contact {
     /// The velocity bias of Signorini, `u_n^+ + bias >= 0` (m/s): `max(g, 0) / dt` in the
     /// velocity problem, the bounded overlap over `dt` in the push-out.
     pub bias: f64,
+    /// Inverse masses of `i` and `j` (1/kg; zero for a wall), copied here so that an update
+    /// reads nothing of the bodies but their velocities.
+    pub inv_mass: [f64; 2],
+    /// Inverse moments of inertia of `i` and `j` (1/(kg m^2); zero for a wall or a locked
+    /// grain).
+    pub inv_inertia: [f64; 2],
     /// `1 / W_nn`: the normal impulse that changes the normal relative velocity by 1 m/s.
     pub inv_w_nn: f64,
     /// `1 / W_tt`: the same for the tangential velocity.

@@ -24,7 +24,7 @@
 //! Each update applies the impulse change to both bodies at once (walls have zero inverse
 //! mass, so they need no branch).
 
-use super::colour::{Disjoint, Strip, neighbours_before, strips, sweep_order};
+use super::colour::{Disjoint, Strip, neighbours_after, neighbours_before, strips, sweep_order};
 use super::{BodyVelocity, Contact, SolverBodies};
 use crate::math::{AngVector, ang_norm2, cross, rolling_part};
 use std::sync::atomic::Ordering::{Acquire, Relaxed, Release};
@@ -69,7 +69,7 @@ pub struct SolveReport {
 /// Applies the current impulses of `contacts` to the bodies' velocities (the warm start).
 pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
     for c in contacts {
-        let mut ends = Ends::load(c, |b| bodies.vel[b], &bodies.inv_mass, &bodies.inv_inertia);
+        let mut ends = Ends::load(c, |b| bodies.vel[b]);
         ends.push(c, c.impulse.r_n * c.n + c.impulse.r_t);
         if c.mu_r_eff > 0.0 {
             ends.push_moment(c.impulse.m_r);
@@ -162,8 +162,6 @@ fn active_set(
     let sweep = StripSweep {
         vel: Disjoint::new(&mut local.vel),
         woke_at: Disjoint::new(&mut woke_at),
-        inv_mass: &local.inv_mass,
-        inv_inertia: &local.inv_inertia,
         radius: &local.radius,
         grains,
         neighbours: &neighbours,
@@ -171,6 +169,13 @@ fn active_set(
         tol_u: tol / dt,
         order: sweep_order(&strips),
         done: (0..strips.len()).map(|_| AtomicU32::new(0)).collect(),
+        awake: (0..strips.len()).map(|_| AtomicBool::new(true)).collect(),
+        woken: Default::default(),
+        strip_of: strips
+            .iter()
+            .enumerate()
+            .flat_map(|(p, strip)| strip.contacts.clone().map(move |_| p as u32))
+            .collect(),
         strips: split(contacts, &strips),
         ranks: strips,
     };
@@ -179,13 +184,7 @@ fn active_set(
     } else {
         1
     };
-    let (mut updates, mut sweeps, mut woken) = (0u64, 0u32, true);
-    while woken && sweeps < max_iter {
-        sweeps += 1;
-        let (n, w) = sweep.sweep(sweeps, threads);
-        updates += n;
-        woken = w;
-    }
+    let (updates, woken) = sweep.run(max_iter, threads);
     drop(sweep);
     local.give_back(bodies, contacts);
     SolveReport {
@@ -206,8 +205,6 @@ struct LocalBodies {
     /// Grains among them (the first).
     grains: usize,
     vel: Vec<BodyVelocity>,
-    inv_mass: Vec<f64>,
-    inv_inertia: Vec<f64>,
     radius: Vec<f64>,
 }
 
@@ -232,12 +229,9 @@ impl LocalBodies {
         for c in contacts.iter_mut() {
             (c.i, c.j) = (local_of[c.i as usize], local_of[c.j as usize]);
         }
-        let gathered = |array: &[f64]| global.iter().map(|&b| array[b as usize]).collect();
         LocalBodies {
             vel: global.iter().map(|&b| bodies.vel[b as usize]).collect(),
-            inv_mass: gathered(&bodies.inv_mass),
-            inv_inertia: gathered(&bodies.inv_inertia),
-            radius: gathered(&bodies.radius),
+            radius: global.iter().map(|&b| bodies.radius[b as usize]).collect(),
             global,
             grains,
         }
@@ -259,6 +253,9 @@ impl LocalBodies {
 /// more than they share.
 pub const PARALLEL_CONTACTS: usize = 4096;
 
+/// Slots of [`StripSweep::woken`].
+const WOKEN_SLOTS: usize = 4;
+
 /// The strips' contacts, each slice locked by the thread that sweeps it (never contended:
 /// each is taken up once a sweep).
 fn split<'a>(contacts: &'a mut [Contact], strips: &[Strip]) -> Vec<Mutex<&'a mut [Contact]>> {
@@ -278,8 +275,6 @@ struct StripSweep<'a> {
     vel: Disjoint<'a, BodyVelocity>,
     /// Each grain's velocity when it last woke its contacts.
     woke_at: Disjoint<'a, BodyVelocity>,
-    inv_mass: &'a [f64],
-    inv_inertia: &'a [f64],
     radius: &'a [f64],
     grains: usize,
     neighbours: &'a ContactsOfGrains,
@@ -292,38 +287,78 @@ struct StripSweep<'a> {
     order: Vec<usize>,
     /// The last sweep each strip finished.
     done: Vec<AtomicU32>,
+    /// The last sweep of each of [`WOKEN_SLOTS`] residues that woke a contact: sweep `s`
+    /// woke one when slot `s % WOKEN_SLOTS` holds `s` (at most three sweeps are under way or
+    /// asked about at once).
+    woken: [AtomicU32; WOKEN_SLOTS],
+    /// Whether a strip may hold an active contact: a strip that holds none is not scanned.
+    awake: Vec<AtomicBool>,
+    /// The strip of each contact (an index of `strips`).
+    strip_of: Vec<u32>,
 }
 
 impl StripSweep<'_> {
-    /// Sweep number `sweep` (from 1) on `threads` threads of the pool: each takes up the next
-    /// strip in [`sweep_order`], waits until the strips it shares grains with and that come
-    /// before it are done, and sweeps it; returns the updates done and whether any woke
-    /// others.
-    fn sweep(&self, sweep: u32, threads: usize) -> (u64, bool) {
+    /// Sweeps until one wakes no contact, or `max_iter` sweeps, on `threads` threads of the
+    /// pool; returns the updates done and whether the last sweep woke any contact.
+    ///
+    /// The threads take the strips up in [`sweep_order`], sweep after sweep, with no barrier
+    /// between sweeps: a strip waits only until the strips it shares grains with are done
+    /// with what comes before it (its even neighbours with this sweep, if it is odd; its odd
+    /// neighbours and itself with the last one), so that a sweep begins where the last one
+    /// has finished. A strip of sweep `s + 2` waits until sweep `s` is done everywhere: if `s`
+    /// woke no contact, the solve has ended, and sweep `s + 1` found nothing to do.
+    fn run(&self, max_iter: u32, threads: usize) -> (u64, bool) {
+        let strips = self.order.len();
+        if strips == 0 || max_iter == 0 {
+            return (0, max_iter == 0);
+        }
         let next = AtomicUsize::new(0);
-        let (updates, woken) = (AtomicU64::new(0), AtomicBool::new(false));
+        let updates = AtomicU64::new(0);
+        // the first sweep, if any, that woke no contact
+        let ended = AtomicU32::new(u32::MAX);
+        // the last sweep known done everywhere
+        let complete = AtomicU32::new(0);
         let work = || {
-            while let Some(&p) = self.order.get(next.fetch_add(1, Relaxed)) {
-                for q in neighbours_before(&self.ranks, p) {
-                    // an even strip never waits, and it was taken up before this one; its
-                    // thread may have been put off the core, hence the yield
-                    for spins in 0u32.. {
-                        if self.done[q].load(Acquire) == sweep {
-                            break;
+            loop {
+                let ticket = next.fetch_add(1, Relaxed);
+                let sweep = (ticket / strips) as u32 + 1;
+                if sweep > max_iter {
+                    break;
+                }
+                if sweep > 2 {
+                    let before = sweep - 2;
+                    if complete.load(Acquire) < before {
+                        for q in 0..strips {
+                            self.wait(q, before);
                         }
-                        if spins < 1 << 10 {
-                            std::hint::spin_loop();
-                        } else {
-                            std::thread::yield_now();
-                        }
+                        complete.fetch_max(before, Release);
+                    }
+                    if !self.woke(before) {
+                        ended.fetch_min(before, Relaxed);
+                        break;
                     }
                 }
-                let mut slice = self.strips[p]
-                    .lock()
-                    .unwrap_or_else(PoisonError::into_inner);
-                let (n, w) = self.sweep_strip(self.ranks[p].contacts.start, &mut slice);
-                updates.fetch_add(n, Relaxed);
-                woken.fetch_or(w, Relaxed);
+                let p = self.order[ticket % strips];
+                self.wait(p, sweep - 1);
+                for q in neighbours_before(&self.ranks, p) {
+                    self.wait(q, sweep);
+                }
+                for q in neighbours_after(&self.ranks, p) {
+                    self.wait(q, sweep - 1);
+                }
+                // only this thread and the strips done before it (or this strip's own
+                // contacts, later in its scan) wake this strip's contacts meanwhile
+                if self.awake[p].load(Relaxed) {
+                    self.awake[p].store(false, Relaxed);
+                    let mut slice = self.strips[p]
+                        .lock()
+                        .unwrap_or_else(PoisonError::into_inner);
+                    let (n, w) = self.sweep_strip(self.ranks[p].contacts.start, &mut slice);
+                    updates.fetch_add(n, Relaxed);
+                    if w {
+                        self.woken[sweep as usize % WOKEN_SLOTS].fetch_max(sweep, Relaxed);
+                    }
+                }
                 self.done[p].store(sweep, Release);
             }
         };
@@ -332,7 +367,28 @@ impl StripSweep<'_> {
         } else {
             work();
         }
-        (updates.into_inner(), woken.into_inner())
+        let last = ended.into_inner().min(max_iter);
+        (updates.into_inner(), self.woke(last))
+    }
+
+    /// Waits until strip `q` has finished sweep `sweep`; its thread may have been put off the
+    /// core, hence the yield.
+    fn wait(&self, q: usize, sweep: u32) {
+        for spins in 0u32.. {
+            if self.done[q].load(Acquire) >= sweep {
+                return;
+            }
+            if spins < 1 << 10 {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+
+    /// Whether sweep `sweep`, done everywhere, woke any contact.
+    fn woke(&self, sweep: u32) -> bool {
+        sweep > 0 && self.woken[sweep as usize % WOKEN_SLOTS].load(Relaxed) == sweep
     }
 
     /// Solves the active contacts of one strip, `contacts` from index `start`, in order;
@@ -363,12 +419,7 @@ impl StripSweep<'_> {
     #[inline(always)]
     unsafe fn visit(&self, k: usize, c: &mut Contact) -> bool {
         // SAFETY: walls are only read, and the grains are this thread's (the caller's promise)
-        let mut ends = Ends::load(
-            c,
-            |b| unsafe { self.vel.get(b) },
-            self.inv_mass,
-            self.inv_inertia,
-        );
+        let mut ends = Ends::load(c, |b| unsafe { self.vel.get(b) });
         let (_, du2) = update(&mut ends, c);
         let mut woke = false;
         for (b, now) in [c.i, c.j].into_iter().zip(ends.vel) {
@@ -385,7 +436,11 @@ impl StripSweep<'_> {
                 unsafe { self.woke_at.set(grain, now) };
                 woke = true;
                 for &other in self.neighbours.of(b) {
-                    self.active[other as usize].store(other as usize != k, Relaxed);
+                    let other = other as usize;
+                    self.active[other].store(other != k, Relaxed);
+                    if other != k {
+                        self.awake[self.strip_of[other] as usize].store(true, Relaxed);
+                    }
                 }
             }
         }
@@ -446,17 +501,11 @@ struct Ends {
 impl Ends {
     /// The ends of `c`, their velocities read with `vel`.
     #[inline(always)]
-    fn load(
-        c: &Contact,
-        vel: impl Fn(usize) -> BodyVelocity,
-        inv_mass: &[f64],
-        inv_inertia: &[f64],
-    ) -> Self {
-        let (i, j) = (c.i as usize, c.j as usize);
+    fn load(c: &Contact, vel: impl Fn(usize) -> BodyVelocity) -> Self {
         Ends {
-            vel: [vel(i), vel(j)],
-            inv_mass: [inv_mass[i], inv_mass[j]],
-            inv_inertia: [inv_inertia[i], inv_inertia[j]],
+            vel: [vel(c.i as usize), vel(c.j as usize)],
+            inv_mass: c.inv_mass,
+            inv_inertia: c.inv_inertia,
         }
     }
 
@@ -492,7 +541,7 @@ impl Ends {
 
 /// One [`update`] on the bodies' own arrays, for the sweeps on one thread.
 fn update_in(bodies: &mut SolverBodies, c: &mut Contact) -> (f64, f64) {
-    let mut ends = Ends::load(c, |b| bodies.vel[b], &bodies.inv_mass, &bodies.inv_inertia);
+    let mut ends = Ends::load(c, |b| bodies.vel[b]);
     let changes = update(&mut ends, c);
     ends.store(c, bodies.grains, |b, v| bodies.vel[b] = v);
     changes
@@ -540,8 +589,16 @@ fn update(ends: &mut Ends, c: &mut Contact) -> (f64, f64) {
 #[inline(always)]
 fn project<T: std::ops::Mul<f64, Output = T>>(trial: T, length2: f64, bound: f64) -> T {
     if length2 > bound * bound {
-        trial * (bound / length2.sqrt())
+        slide(trial, length2, bound)
     } else {
         trial
     }
+}
+
+/// [`project`]'s sliding case, out of line: a branch the processor predicts, where the
+/// compiler would otherwise take the square root and the division on every update.
+#[cold]
+#[inline(never)]
+fn slide<T: std::ops::Mul<f64, Output = T>>(trial: T, length2: f64, bound: f64) -> T {
+    trial * (bound / length2.sqrt())
 }

@@ -259,6 +259,8 @@ fn prepare<'a>(
             a_j,
             gap,
             bias: 0.0,
+            inv_mass: [im[iu], im[ju]],
+            inv_inertia: [ij[iu], ij[ju]],
             inv_w_nn: 1.0 / w_nn,
             inv_w_tt: 1.0 / w_tt,
             mu: materials.friction(ma, mb),
