@@ -251,7 +251,7 @@ impl LocalBodies {
 
 /// With fewer contacts than this the strips are swept on one thread: the threads would cost
 /// more than they share.
-pub const PARALLEL_CONTACTS: usize = 4096;
+pub const PARALLEL_CONTACTS: usize = 1024;
 
 /// Slots of [`StripSweep::woken`].
 const WOKEN_SLOTS: usize = 4;
