@@ -90,19 +90,21 @@ pub fn sweep_order(strips: &[Strip]) -> Vec<usize> {
 /// The strips that must be swept before strip `p` within a sweep: for an odd strip, its
 /// neighbours of even rank; none for an even strip.
 pub fn neighbours_before(strips: &[Strip], p: usize) -> impl Iterator<Item = usize> + '_ {
-    let rank = strips[p].rank;
-    [p.wrapping_sub(1), p + 1].into_iter().filter(move |&q| {
-        rank & 1 == 1 && strips.get(q).is_some_and(|n| n.rank.abs_diff(rank) == 1)
-    })
+    neighbours(strips, p, strips[p].rank & 1 == 1)
 }
 
 /// The strips that share grains with strip `p` and are swept after it within a sweep: for an
 /// even strip, its neighbours of odd rank; none for an odd strip.
 pub fn neighbours_after(strips: &[Strip], p: usize) -> impl Iterator<Item = usize> + '_ {
+    neighbours(strips, p, strips[p].rank & 1 == 0)
+}
+
+/// The strips of the ranks next to strip `p`'s, if `any`; none otherwise.
+fn neighbours(strips: &[Strip], p: usize, any: bool) -> impl Iterator<Item = usize> + '_ {
     let rank = strips[p].rank;
-    [p.wrapping_sub(1), p + 1].into_iter().filter(move |&q| {
-        rank & 1 == 0 && strips.get(q).is_some_and(|n| n.rank.abs_diff(rank) == 1)
-    })
+    [p.wrapping_sub(1), p + 1]
+        .into_iter()
+        .filter(move |&q| any && strips.get(q).is_some_and(|n| n.rank.abs_diff(rank) == 1))
 }
 
 /// A slice whose elements the contacts of one colour read and write from several threads at
