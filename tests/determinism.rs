@@ -19,12 +19,14 @@ in_both_dims! {
 
     #[test]
     fn one_and_two_threads_give_bit_identical_states() {
-        // 4 000 grains in a box 4 times as wide, landing: enough contacts that the solver sweeps
-        // its strips on both threads
+        // 4 000 grains in a box 4 times as wide, landing, solved by the active set as the
+        // presets are: enough contacts that the solver sweeps its strips on both threads (the
+        // impulse criterion sweeps in memory order, on one)
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
                 let mut app = rained_box_of(5, 4000, 4.0);
+                app.resources.params.solver.displacement_tol = Some(3e-8);
                 app.run_until(0.03);
                 (state_bits(&app), app.resources.stats.contacts)
             })

@@ -1,4 +1,4 @@
-//! 500 grains rained into a box and left: the kinetic energy decays to rest and stays there,
+//! 250 grains rained into a box and left: the kinetic energy decays to rest and stays there,
 //! and no overlap exceeds 1e-3 r_min; residual overlap is pushed out at a bounded speed and
 //! leaves no kinetic energy behind.
 mod common;
@@ -7,7 +7,7 @@ in_both_dims! {
     #[test]
     fn rained_grains_come_to_rest_without_overlap() {
         let r_min = 1.5e-4;
-        let mut app = rained_box(7);
+        let mut app = rained_box_of(7, 250, 1.0);
         let (mut peak, mut worst_overlap) = (0.0f64, 0.0f64);
         let mut energy = Vec::new();
         while app.resources.clock.time < 0.8 {

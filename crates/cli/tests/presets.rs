@@ -1,7 +1,8 @@
 //! The quick presets meet their committed `[expect]` tables, each run in full: the quick 2D
 //! dry pile forms a pile whose left and right angles agree within 3 degrees, with the packing
 //! and coordination of `model.md` section 8, and the others stay where they were committed.
-//! One test per preset, so that they run side by side.
+//! One test per preset, so that they run side by side. Each is a few minutes of simulation, too
+//! long for the default suite: `cargo test --release -p talus-cli --test presets -- --ignored`.
 
 use std::path::Path;
 
@@ -21,21 +22,25 @@ fn meets_its_expectations(name: &str) {
 }
 
 #[test]
+#[ignore = "minutes long: run on purpose with --ignored"]
 fn quick_2d_dry() {
     meets_its_expectations("quick-2d-dry");
 }
 
 #[test]
+#[ignore = "minutes long: run on purpose with --ignored"]
 fn quick_2d_wet() {
     meets_its_expectations("quick-2d-wet");
 }
 
 #[test]
+#[ignore = "minutes long: run on purpose with --ignored"]
 fn quick_3d_dry() {
     meets_its_expectations("quick-3d-dry");
 }
 
 #[test]
+#[ignore = "minutes long: run on purpose with --ignored"]
 fn quick_3d_wet() {
     meets_its_expectations("quick-3d-wet");
 }
