@@ -364,13 +364,18 @@ impl StripSweep<'_> {
         };
         // tasks, not a broadcast: a broadcast waits for every thread of the pool, one of which
         // may be busy with another solve (the tests run side by side), while the tasks are
-        // taken up by whichever threads are free, and one thread alone finishes the sweeps
-        rayon::scope(|s| {
-            for _ in 1..threads {
-                s.spawn(|_| work());
-            }
+        // taken up by whichever threads are free, and one thread alone finishes the sweeps.
+        // On one thread, no hand-over to the pool at all
+        if threads > 1 {
+            rayon::scope(|s| {
+                for _ in 1..threads {
+                    s.spawn(|_| work());
+                }
+                work();
+            });
+        } else {
             work();
-        });
+        }
         let last = ended.into_inner().min(max_iter);
         (updates.into_inner(), self.woke(last))
     }
