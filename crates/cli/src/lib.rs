@@ -237,6 +237,11 @@ pub struct Outputs {
 /// Runs the command line with the process's arguments.
 pub fn main() -> Result<()> {
     let cli = Cli::parse();
+    set_threads(match &cli.command {
+        Some(Command::Run { threads, .. } | Command::Check { threads, .. })
+        | Some(Command::Bench { threads, .. }) => *threads,
+        _ => None,
+    })?;
     match cli.command {
         None => {
             let (path, text) = DEFAULT_SCENARIO;
@@ -247,11 +252,10 @@ pub fn main() -> Result<()> {
             scenario,
             out,
             resume,
-            threads,
+            threads: _,
             no_render,
             render,
         }) => {
-            set_threads(threads)?;
             let options = render.options()?;
             let (scenario, out, start) = match (scenario, resume) {
                 (_, Some(rundir)) => (rundir.join(measure::SCENARIO), rundir, Start::Resume),
@@ -273,9 +277,8 @@ pub fn main() -> Result<()> {
         Some(Command::Check {
             files,
             out,
-            threads,
+            threads: _,
         }) => {
-            set_threads(threads)?;
             let files = if files.is_empty() {
                 check::default_scenarios(Path::new(check::SCENARIOS))?
             } else {
@@ -319,10 +322,9 @@ pub fn main() -> Result<()> {
         Some(Command::Bench {
             cases,
             duration,
-            threads,
+            threads: _,
             out,
         }) => {
-            set_threads(threads)?;
             let cases = if cases.is_empty() {
                 bench::STANDARD.to_vec()
             } else {
@@ -354,15 +356,17 @@ pub fn main() -> Result<()> {
     }
 }
 
-/// Sizes rayon's global pool, when told.
+/// Builds rayon's global pool, of `threads` threads (default: one per core), with this
+/// thread as one of them: the steps run on a thread of the pool, so that their parallel
+/// parts (the broad phase, the preparation, the sweeps) are split among its threads in place,
+/// not handed from outside to a pool thread and waited for. Handing them over cost a fifth of
+/// a step of `2d-2000` (README, benchmarks).
 fn set_threads(threads: Option<usize>) -> Result<()> {
-    if let Some(n) = threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .context("cannot set the thread count")?;
-    }
-    Ok(())
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .use_current_thread()
+        .build_global()
+        .context("cannot set the thread count")
 }
 
 fn read(path: &Path) -> Result<String> {
