@@ -46,31 +46,44 @@ impl CellGrid {
         keep: impl Fn(u32, u32) -> bool + Sync,
     ) -> Vec<[u32; 2]> {
         let runs = self.runs();
+        let keys: Vec<u64> = runs
+            .iter()
+            .map(|&(start, _)| self.entries[start].0)
+            .collect();
         let pair = |i: u32, j: u32| keep(i.min(j), i.max(j)).then_some([i.min(j), i.max(j)]);
         runs.par_iter()
             .enumerate()
-            .flat_map_iter(|(r, &(start, end))| {
+            .fold(Vec::new, |mut found, (r, &(start, end))| {
                 let home = &self.entries[start..end];
-                let mut found = Vec::new();
                 for (a, &(_, i)) in home.iter().enumerate() {
                     found.extend(home[a + 1..].iter().filter_map(|&(_, j)| pair(i, j)));
                 }
                 let cell = cell_of(positions[home[0].1 as usize], self.cell_size);
-                for offset in HALF_SHELL {
-                    let neighbour = key(add(cell, offset));
-                    let Ok(n) =
-                        runs[r + 1..].binary_search_by_key(&neighbour, |&(s, _)| self.entries[s].0)
-                    else {
-                        continue;
-                    };
-                    let (ns, ne) = runs[r + 1 + n];
-                    for &(_, i) in home {
-                        found.extend(self.entries[ns..ne].iter().filter_map(|&(_, j)| pair(i, j)));
+                // the offsets that differ in the last coordinate only are cells of consecutive
+                // keys: one search finds the first, and the others follow it
+                for row in HALF_SHELL.chunk_by(|a, b| a[..DIM - 1] == b[..DIM - 1]) {
+                    let first = key(add(cell, row[0]));
+                    let last = key(add(cell, row[row.len() - 1]));
+                    let from = r + 1 + keys[r + 1..].partition_point(|&k| k < first);
+                    for (&(ns, ne), _) in runs[from..]
+                        .iter()
+                        .zip(&keys[from..])
+                        .take_while(|(_, k)| **k <= last)
+                    {
+                        for &(_, i) in home {
+                            found.extend(
+                                self.entries[ns..ne].iter().filter_map(|&(_, j)| pair(i, j)),
+                            );
+                        }
                     }
                 }
                 found
             })
-            .collect()
+            // in the cells' order: the halves are joined left to right
+            .reduce(Vec::new, |mut left, right| {
+                left.extend(right);
+                left
+            })
     }
 
     /// The `[start, end)` ranges of `entries` that share one cell, in key order.
