@@ -252,9 +252,9 @@ pub fn main() -> Result<()> {
             scenario,
             out,
             resume,
-            threads: _,
             no_render,
             render,
+            ..
         }) => {
             let options = render.options()?;
             let (scenario, out, start) = match (scenario, resume) {
@@ -274,11 +274,7 @@ pub fn main() -> Result<()> {
                 Ok(())
             }
         }
-        Some(Command::Check {
-            files,
-            out,
-            threads: _,
-        }) => {
+        Some(Command::Check { files, out, .. }) => {
             let files = if files.is_empty() {
                 check::default_scenarios(Path::new(check::SCENARIOS))?
             } else {
@@ -322,8 +318,8 @@ pub fn main() -> Result<()> {
         Some(Command::Bench {
             cases,
             duration,
-            threads: _,
             out,
+            ..
         }) => {
             let cases = if cases.is_empty() {
                 bench::STANDARD.to_vec()

@@ -46,6 +46,7 @@ impl CellGrid {
         keep: impl Fn(u32, u32) -> bool + Sync,
     ) -> Vec<[u32; 2]> {
         let runs = self.runs();
+        // the runs' cell keys side by side, for the searches below
         let keys: Vec<u64> = runs
             .iter()
             .map(|&(start, _)| self.entries[start].0)
@@ -65,11 +66,8 @@ impl CellGrid {
                     let first = key(add(cell, row[0]));
                     let last = key(add(cell, row[row.len() - 1]));
                     let from = r + 1 + keys[r + 1..].partition_point(|&k| k < first);
-                    for (&(ns, ne), _) in runs[from..]
-                        .iter()
-                        .zip(&keys[from..])
-                        .take_while(|(_, k)| **k <= last)
-                    {
+                    let cells = keys[from..].iter().take_while(|&&k| k <= last).count();
+                    for &(ns, ne) in &runs[from..from + cells] {
                         for &(_, i) in home {
                             found.extend(
                                 self.entries[ns..ne].iter().filter_map(|&(_, j)| pair(i, j)),
