@@ -93,8 +93,8 @@ impl Case {
     }
 
     /// The case's scenario as TOML text, its lift lasting `duration` seconds (default: the
-    /// preset's), and the width of its enclosure (m).
-    pub fn scenario(&self, duration: Option<f64>) -> Result<(String, f64)> {
+    /// preset's) and starting after `rest` seconds, and the width of its enclosure (m).
+    pub fn scenario(&self, duration: Option<f64>, rest: f64) -> Result<(String, f64)> {
         let (_, file, text) = BASES
             .iter()
             .find(|(dim, ..)| *dim == self.dim)
@@ -121,8 +121,18 @@ impl Case {
         let count = Value::Integer(self.grains as i64);
         crate::sweep::set(&mut doc, "grains.0.fill.count", &count)
             .map_err(|e| anyhow!("{file}: {e}"))?;
-        if let Some(duration) = duration {
-            crate::sweep::set(&mut doc, "duration", &Value::Float(duration))
+        let lift = match duration {
+            Some(duration) => duration,
+            None => lookup(&doc, "duration", file)?
+                .as_float()
+                .ok_or_else(|| anyhow!("{file}: the duration is not a number"))?,
+        };
+        if duration.is_some() || rest > 0.0 {
+            crate::sweep::set(&mut doc, "duration", &Value::Float(rest + lift))
+                .map_err(|e| anyhow!("{file}: {e}"))?;
+        }
+        if rest > 0.0 {
+            crate::sweep::set(&mut doc, "wall.1.lift.start", &Value::Float(rest))
                 .map_err(|e| anyhow!("{file}: {e}"))?;
         }
         let width = lookup(&doc, "grains.0.fill.width", file)?
@@ -189,10 +199,24 @@ pub struct Timing {
     pub max_overlap_rel: f64,
     /// Steps whose solve did not converge.
     pub unconverged: u64,
+    /// With a rest before the lift: the grains' root-mean-square speed `sqrt(2 E_k / M)`
+    /// (rotation included) over the second half of the rest (m/s), and their largest
+    /// displacement over the whole rest, over the smallest radius.
+    pub rest: Option<Rest>,
+}
+
+/// How still a settled deposit stays with its walls held (`model.md` section 8: a pile at
+/// rest has a root-mean-square speed of at most 1e-5 m/s, and no grain drifts).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rest {
+    /// Root-mean-square speed over the second half of the rest (m/s).
+    pub rms_speed: f64,
+    /// Largest displacement of a grain over the rest, over the smallest radius.
+    pub max_displacement_rel: f64,
 }
 
 macro_rules! time_case {
-    ($engine:ident, $path:expr, $text:expr) => {{
+    ($engine:ident, $path:expr, $text:expr, $rest:expr) => {{
         let scenario = $engine::scenario::Scenario::parse($text, $path)?;
         let mut app = scenario.build()?;
         let bar = crate::progress_bar(
@@ -207,10 +231,42 @@ macro_rules! time_case {
             })
             .map_err(|e| anyhow!("{}: {e}", $path.display()))?;
         }
-        bar.set_message(format!("{}: the lift", $path.display()));
         let settle_s = started.elapsed().as_secs_f64();
         let r_min = $engine::output::smallest_radius(&app);
-        let steps = (scenario.duration / app.resources.params.dt).round() as u64;
+        let dt = app.resources.params.dt;
+        let rest = ($rest > 0.0).then(|| {
+            bar.set_message(format!("{}: at rest", $path.display()));
+            let mass: f64 = app
+                .world
+                .query::<&$engine::Grain>()
+                .iter()
+                .map(|g| g.mass)
+                .sum();
+            let rest_steps = ($rest / dt).round() as u64;
+            let mut energy = 0.0;
+            while app.resources.clock.step < rest_steps {
+                app.step();
+                if 2 * app.resources.clock.step > rest_steps {
+                    energy += app.resources.stats.kinetic_energy;
+                }
+                bar.inc(1);
+            }
+            let moved = app
+                .world
+                .query::<(&$engine::Position, &$engine::Origin)>()
+                .iter()
+                .map(|(x, origin)| (x.0 - origin.0).length())
+                .fold(0.0, f64::max);
+            let half = (rest_steps - rest_steps / 2).max(1) as f64;
+            Rest {
+                rms_speed: (2.0 * energy / half / mass).sqrt(),
+                max_displacement_rel: moved / r_min,
+            }
+        });
+        bar.set_message(format!("{}: the lift", $path.display()));
+        app.resources.profile = Default::default();
+        let first = app.resources.clock.step;
+        let steps = first + ((scenario.duration - $rest) / dt).round() as u64;
         let (mut updates, mut contacts, mut max_overlap, mut unconverged) = (0u64, 0u64, 0.0f64, 0);
         let started = Instant::now();
         while app.resources.clock.step < steps {
@@ -231,9 +287,10 @@ macro_rules! time_case {
             .iter()
             .find(|(name, ..)| name == "nscd_solve")
             .map_or(0.0, |(_, total, _)| total.as_secs_f64());
+        let steps = steps - first;
         Timing {
             settle_s,
-            simulated_s: app.resources.clock.time,
+            simulated_s: steps as f64 * dt,
             steps,
             wall_s,
             contacts: contacts as f64 / steps.max(1) as f64,
@@ -241,21 +298,23 @@ macro_rules! time_case {
             ns_per_update: 1e9 * solve_s / updates.max(1) as f64,
             max_overlap_rel: max_overlap / r_min,
             unconverged,
+            rest,
             ..Timing::default()
         }
     }};
 }
 
-/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s), after writing
-/// its scenario to `out/<case>.toml`.
-pub fn time(case: Case, duration: Option<f64>, out: &Path) -> Result<Timing> {
-    let (text, width_m) = case.scenario(duration)?;
+/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s) after `rest`
+/// seconds with the walls held (none if 0), after writing its scenario to
+/// `out/<case>.toml`.
+pub fn time(case: Case, duration: Option<f64>, rest: f64, out: &Path) -> Result<Timing> {
+    let (text, width_m) = case.scenario(duration, rest)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let path = out.join(format!("{}.toml", case.name()));
     std::fs::write(&path, &text).with_context(|| format!("cannot write {}", path.display()))?;
     let timing = match case.dim {
-        2 => time_case!(talus2d, &path, &text),
-        3 => time_case!(talus3d, &path, &text),
+        2 => time_case!(talus2d, &path, &text, rest),
+        3 => time_case!(talus3d, &path, &text, rest),
         dim => bail!("no {dim}D engine"),
     };
     Ok(Timing {
@@ -268,7 +327,7 @@ pub fn time(case: Case, duration: Option<f64>, out: &Path) -> Result<Timing> {
 }
 
 /// The header of [`row`].
-pub const HEADER: &str = "case,grains,threads,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,max_overlap_rel,unconverged_steps";
+pub const HEADER: &str = "case,grains,threads,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,max_overlap_rel,unconverged_steps,rest_rms_speed,rest_max_displacement_rel";
 
 /// A case's line of `bench.csv` and of the printed table.
 pub fn row(t: &Timing) -> String {
@@ -292,6 +351,15 @@ pub fn row(t: &Timing) -> String {
         t.unconverged
     )
     .expect("writing to a String");
+    match t.rest {
+        Some(rest) => write!(
+            line,
+            ",{:.2e},{:.2e}",
+            rest.rms_speed, rest.max_displacement_rel
+        ),
+        None => write!(line, ",,"),
+    }
+    .expect("writing to a String");
     line
 }
 
@@ -311,11 +379,31 @@ mod tests {
 
     #[test]
     fn the_paper_size_case_is_the_paper_preset() {
-        let (text, width) = STANDARD[2].scenario(None).unwrap();
+        let (text, width) = STANDARD[2].scenario(None, 0.0).unwrap();
         let case: Value = toml::from_str(&text).unwrap();
         let preset: Value = toml::from_str(BASES[0].2).unwrap();
         assert_eq!(case, preset);
         assert_eq!(width, 0.15);
+    }
+
+    #[test]
+    fn a_rest_holds_the_walls_before_the_lift() {
+        let case = Case {
+            dim: 2,
+            grains: 2_000,
+        };
+        let (text, _) = case.scenario(Some(0.1), 1.0).unwrap();
+        let doc: Value = toml::from_str(&text).unwrap();
+        let number = |path: &str| lookup(&doc, path, "case").unwrap().as_float().unwrap();
+        assert_eq!(number("wall.1.lift.start"), 1.0);
+        assert!((number("duration") - 1.1).abs() < 1e-15);
+        // the preset's 4 s of lift after the rest when no duration is given
+        let (text, _) = case.scenario(None, 0.5).unwrap();
+        let doc: Value = toml::from_str(&text).unwrap();
+        assert_eq!(
+            lookup(&doc, "duration", "case").unwrap().as_float(),
+            Some(4.5)
+        );
     }
 
     #[test]
@@ -324,7 +412,7 @@ mod tests {
             dim: 3,
             grains: 2_500,
         }
-        .scenario(Some(0.5))
+        .scenario(Some(0.5), 0.0)
         .unwrap();
         let doc: Value = toml::from_str(&text).unwrap();
         // (2 500 / 20 000)^(1/3) = 1/2

@@ -125,6 +125,10 @@ enum Command {
         /// Simulated seconds of the lift. Default: the presets' 4 s.
         #[arg(long, value_parser = parse_time)]
         duration: Option<f64>,
+        /// Simulated seconds with the walls held between the settling and the lift, measured
+        /// for how still the deposit stays (the rest_* columns). Default: none.
+        #[arg(long, value_parser = parse_time, default_value_t = 0.0)]
+        rest: f64,
         /// Worker threads. Default: all cores. Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -318,6 +322,7 @@ pub fn main() -> Result<()> {
         Some(Command::Bench {
             cases,
             duration,
+            rest,
             out,
             ..
         }) => {
@@ -329,7 +334,7 @@ pub fn main() -> Result<()> {
             let mut csv = format!("{}\n", bench::HEADER);
             println!("{}", bench::HEADER);
             for case in cases {
-                let line = bench::row(&bench::time(case, duration, &out)?);
+                let line = bench::row(&bench::time(case, duration, rest, &out)?);
                 println!("{line}");
                 csv.push_str(&line);
                 csv.push('\n');
