@@ -207,7 +207,7 @@ pub struct Timing {
 
 /// How still a settled deposit stays with its walls held (`model.md` section 8: a pile at
 /// rest has a root-mean-square speed of at most 1e-5 m/s, and no grain drifts).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rest {
     /// Root-mean-square speed over the second half of the rest (m/s).
     pub rms_speed: f64,
