@@ -37,6 +37,7 @@ macro_rules! bench_dim {
                                 bodies,
                                 contacts,
                                 $talus::solver::Tolerance::Impulse(0.0),
+                                f64::INFINITY,
                                 SWEEPS,
                             )
                         },

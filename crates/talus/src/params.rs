@@ -49,6 +49,11 @@ pub struct SolverParams {
     /// sweep moves its end-of-step gap by more than this (MigFlow's criterion, which the
     /// presets use with 1e-3 r_min); `tol` is then not used. Default: not set.
     pub displacement_tol: Option<f64>,
+    /// The largest overlap a converged step may add (m): a solve that meets `tol` or
+    /// `displacement_tol` goes on sweeping while a contact's end-of-step gap, on top of the
+    /// overlap it started the step with (which the push-out removes), is below
+    /// `-overlap_tol`. Default: 1e-3 of the smallest grain radius.
+    pub overlap_tol: Option<f64>,
     /// Largest number of NLGS sweeps in a step. Default 2000.
     pub max_iter: u32,
     /// Detection margin (m) added to the gap below which a pair enters the contact problem,
@@ -63,6 +68,9 @@ pub struct SolverParams {
     pub max_step_travel: f64,
 }
 
+/// [`SolverParams::overlap_tol`]'s default, in smallest grain radii.
+pub const OVERLAP_TOL_REL: f64 = 1e-3;
+
 impl SolverParams {
     /// The stopping rule of the NLGS for a step of `dt` seconds.
     pub fn tolerance(&self, dt: f64) -> Tolerance {
@@ -70,6 +78,11 @@ impl SolverParams {
             Some(tol) => Tolerance::Displacement { tol, dt },
             None => Tolerance::Impulse(self.tol),
         }
+    }
+
+    /// [`SolverParams::overlap_tol`] (m) among grains whose smallest radius is `r_min`.
+    pub fn overlap_tol(&self, r_min: f64) -> f64 {
+        self.overlap_tol.unwrap_or(OVERLAP_TOL_REL * r_min)
     }
 }
 
@@ -79,6 +92,7 @@ impl Default for SolverParams {
             theta: 0.5,
             tol: 1e-4,
             displacement_tol: None,
+            overlap_tol: None,
             max_iter: 2000,
             alert_distance: 1e-5,
             max_push_speed: 1e-4,

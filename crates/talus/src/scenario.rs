@@ -424,6 +424,9 @@ impl Scenario {
         if let Some(tol) = s.displacement_tol {
             self.positive("solver.displacement_tol", tol)?;
         }
+        if let Some(tol) = s.overlap_tol {
+            self.positive("solver.overlap_tol", tol)?;
+        }
         self.non_negative("solver.alert_distance", s.alert_distance)?;
         self.positive("solver.max_push_speed", s.max_push_speed)?;
         self.positive("solver.max_step_travel", s.max_step_travel)?;

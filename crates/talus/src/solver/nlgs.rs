@@ -78,31 +78,50 @@ pub fn apply_impulses(bodies: &mut SolverBodies, contacts: &[Contact]) {
     }
 }
 
-/// Solves `contacts` until the [`Tolerance`] is met or `max_iter` sweeps (or as many
-/// updates) are done; `bodies.vel` ends as the end-of-step velocities.
+/// Solves `contacts` until the [`Tolerance`] is met and no contact's normal velocity is more
+/// than `max_violation` (m/s) below what Signorini asks of it (`u_n + bias >= 0`), or until
+/// `max_iter` sweeps (or as many updates) are done; `bodies.vel` ends as the end-of-step
+/// velocities.
 pub fn solve(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],
     tolerance: Tolerance,
+    max_violation: f64,
     max_iter: u32,
 ) -> SolveReport {
     apply_impulses(bodies, contacts);
+    let stop = Stop {
+        max_violation,
+        max_iter,
+    };
     match tolerance {
-        Tolerance::Impulse(tol) => sweep(bodies, contacts, tol, max_iter),
-        Tolerance::Displacement { tol, dt } => active_set(bodies, contacts, tol, dt, max_iter),
+        Tolerance::Impulse(tol) => sweep(bodies, contacts, tol, stop),
+        Tolerance::Displacement { tol, dt } => active_set(bodies, contacts, tol, dt, stop),
+    }
+}
+
+/// What a solve must meet besides its [`Tolerance`], and its budget.
+#[derive(Clone, Copy)]
+struct Stop {
+    /// The largest violation of Signorini left, `-(u_n + bias)` (m/s).
+    max_violation: f64,
+    /// The sweeps allowed.
+    max_iter: u32,
+}
+
+impl Stop {
+    /// Whether contact `c` leaves Signorini violated by more than allowed, at velocities `vel`.
+    #[inline]
+    fn violated(&self, c: &Contact, vel: &[BodyVelocity]) -> bool {
+        c.relative_velocity(vel).dot(c.n) + c.bias < -self.max_violation
     }
 }
 
 /// Sweeps every contact in order until the impulses change by less than `tol` (relative, in
 /// both the quadratic-mean and the max norm).
-fn sweep(
-    bodies: &mut SolverBodies,
-    contacts: &mut [Contact],
-    tol: f64,
-    max_iter: u32,
-) -> SolveReport {
+fn sweep(bodies: &mut SolverBodies, contacts: &mut [Contact], tol: f64, stop: Stop) -> SolveReport {
     let mut report = SolveReport::default();
-    while report.iterations < max_iter {
+    while report.iterations < stop.max_iter {
         let (mut sum_dr2, mut sum_r2, mut max_dr2, mut max_r2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for c in contacts.iter_mut() {
             let (dr2, _) = update_in(bodies, c);
@@ -119,7 +138,10 @@ fn sweep(
         } else {
             (0.0, 0.0)
         };
-        if report.residual < tol && report.residual_max < tol {
+        if report.residual < tol
+            && report.residual_max < tol
+            && !contacts.iter().any(|c| stop.violated(c, &bodies.vel))
+        {
             report.converged = true;
             break;
         }
@@ -135,7 +157,8 @@ fn sweep(
 /// `|W_aa dr|` was that large (walls are not moved by impulses, so their contacts are not
 /// woken). Work goes where the contacts still change, as with MigFlow's queue. A woken
 /// contact is solved in the same sweep if it comes after the one that woke it, else in the
-/// next. Ends when a sweep wakes no contact.
+/// next. Ends when a sweep wakes no contact and no contact is left violating Signorini by
+/// more than [`Stop::max_violation`]; those that do are woken and swept again.
 ///
 /// MigFlow wakes the neighbours only of a single update above the tolerance. Under a deep
 /// pile's weight the updates below it all push the same way, and what they add up to is
@@ -150,7 +173,7 @@ fn active_set(
     contacts: &mut [Contact],
     tol: f64,
     dt: f64,
-    max_iter: u32,
+    stop: Stop,
 ) -> SolveReport {
     let m = contacts.len();
     let strips = strips(bodies, contacts);
@@ -159,33 +182,51 @@ fn active_set(
     let neighbours = ContactsOfGrains::new(grains, contacts);
     let active: Vec<AtomicBool> = (0..m).map(|_| AtomicBool::new(true)).collect();
     let mut woke_at = local.vel[..grains].to_vec();
-    let sweep = StripSweep {
-        vel: Disjoint::new(&mut local.vel),
-        woke_at: Disjoint::new(&mut woke_at),
-        radius: &local.radius,
-        grains,
-        neighbours: &neighbours,
-        active: &active,
-        tol_u: tol / dt,
-        order: sweep_order(&strips),
-        done: (0..strips.len()).map(|_| AtomicU32::new(0)).collect(),
-        awake: (0..strips.len()).map(|_| AtomicBool::new(true)).collect(),
-        woken: Default::default(),
-        strip_of: strips
-            .iter()
-            .enumerate()
-            .flat_map(|(p, strip)| strip.contacts.clone().map(move |_| p as u32))
-            .collect(),
-        strips: split(contacts, &strips),
-        ranks: strips,
-    };
+    let order = sweep_order(&strips);
+    let strip_of: Vec<u32> = strips
+        .iter()
+        .enumerate()
+        .flat_map(|(p, strip)| strip.contacts.clone().map(move |_| p as u32))
+        .collect();
     let threads = if m >= PARALLEL_CONTACTS {
         rayon::current_num_threads()
     } else {
         1
     };
-    let (updates, woken) = sweep.run(max_iter, threads);
-    drop(sweep);
+    let (mut updates, mut sweeps, mut woken) = (0, 0, false);
+    while sweeps < stop.max_iter {
+        let sweep = StripSweep {
+            vel: Disjoint::new(&mut local.vel),
+            woke_at: Disjoint::new(&mut woke_at),
+            radius: &local.radius,
+            grains,
+            neighbours: &neighbours,
+            active: &active,
+            tol_u: tol / dt,
+            order: &order,
+            done: (0..strips.len()).map(|_| AtomicU32::new(0)).collect(),
+            awake: (0..strips.len()).map(|_| AtomicBool::new(true)).collect(),
+            woken: Default::default(),
+            strip_of: &strip_of,
+            strips: split(contacts, &strips),
+            ranks: &strips,
+        };
+        let (n, s, w) = sweep.run(stop.max_iter - sweeps, threads);
+        (updates, sweeps, woken) = (updates + n, sweeps + s, w);
+        drop(sweep);
+        // the sweeps are done: wake what still overlaps too much, and sweep again
+        let mut violated = false;
+        for (c, flag) in contacts.iter().zip(&active) {
+            if stop.violated(c, &local.vel) {
+                flag.store(true, Relaxed);
+                violated = true;
+            }
+        }
+        if woken || !violated {
+            break;
+        }
+        woken = true;
+    }
     local.give_back(bodies, contacts);
     SolveReport {
         iterations: updates.div_ceil(m.max(1) as u64) as u32,
@@ -281,10 +322,10 @@ struct StripSweep<'a> {
     active: &'a [AtomicBool],
     /// `tol / dt` (m/s).
     tol_u: f64,
-    ranks: Vec<Strip>,
+    ranks: &'a [Strip],
     strips: Vec<Mutex<&'a mut [Contact]>>,
     /// The order in which the strips are taken up ([`sweep_order`]).
-    order: Vec<usize>,
+    order: &'a [usize],
     /// The last sweep each strip finished.
     done: Vec<AtomicU32>,
     /// The last sweep of each of [`WOKEN_SLOTS`] residues that woke a contact: sweep `s`
@@ -294,12 +335,12 @@ struct StripSweep<'a> {
     /// Whether a strip may hold an active contact: a strip that holds none is not scanned.
     awake: Vec<AtomicBool>,
     /// The strip of each contact (an index of `strips`).
-    strip_of: Vec<u32>,
+    strip_of: &'a [u32],
 }
 
 impl StripSweep<'_> {
     /// Sweeps until one wakes no contact, or `max_iter` sweeps, on `threads` threads of the
-    /// pool; returns the updates done and whether the last sweep woke any contact.
+    /// pool; returns the updates and sweeps done and whether the last sweep woke any contact.
     ///
     /// The threads take the strips up in [`sweep_order`], sweep after sweep, with no barrier
     /// between sweeps: a strip waits only until the strips it shares grains with are done
@@ -307,10 +348,10 @@ impl StripSweep<'_> {
     /// neighbours and itself with the last one), so that a sweep begins where the last one
     /// has finished. A strip of sweep `s + 2` waits until sweep `s` is done everywhere: if `s`
     /// woke no contact, the solve has ended, and sweep `s + 1` found nothing to do.
-    fn run(&self, max_iter: u32, threads: usize) -> (u64, bool) {
+    fn run(&self, max_iter: u32, threads: usize) -> (u64, u32, bool) {
         let strips = self.order.len();
         if strips == 0 || max_iter == 0 {
-            return (0, max_iter == 0);
+            return (0, 0, max_iter == 0);
         }
         let next = AtomicUsize::new(0);
         let updates = AtomicU64::new(0);
@@ -340,10 +381,10 @@ impl StripSweep<'_> {
                 }
                 let p = self.order[ticket % strips];
                 self.wait(p, sweep - 1);
-                for q in neighbours_before(&self.ranks, p) {
+                for q in neighbours_before(self.ranks, p) {
                     self.wait(q, sweep);
                 }
-                for q in neighbours_after(&self.ranks, p) {
+                for q in neighbours_after(self.ranks, p) {
                     self.wait(q, sweep - 1);
                 }
                 // only this thread and the strips done before it (or this strip's own
@@ -377,7 +418,7 @@ impl StripSweep<'_> {
             work();
         }
         let last = ended.into_inner().min(max_iter);
-        (updates.into_inner(), self.woke(last))
+        (updates.into_inner(), last, self.woke(last))
     }
 
     /// Waits until strip `q` has finished sweep `sweep`; its thread may have been put off the

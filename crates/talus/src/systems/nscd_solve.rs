@@ -25,7 +25,11 @@ use rustc_hash::FxHashMap;
 /// that many sub-steps, each with its own contact geometry, so that the linearised gaps stay
 /// close to the true ones.
 pub fn nscd_solve(world: &mut World, res: &mut Resources) {
-    let sub_steps = sub_steps(&res.bodies, &res.params);
+    let r_min = res.bodies.radius[..res.bodies.grains]
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let sub_steps = sub_steps(&res.bodies, &res.params, r_min);
     let h = res.params.dt / sub_steps as f64;
     let mut step = StepStats {
         iterations: 0,
@@ -36,7 +40,7 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
         ..res.stats
     };
     for _ in 0..sub_steps {
-        let sub = sub_step(res, h, 1.0 / sub_steps as f64);
+        let sub = sub_step(res, h, 1.0 / sub_steps as f64, r_min);
         step = StepStats {
             iterations: step.iterations + sub.iterations,
             updates: step.updates + sub.updates,
@@ -54,12 +58,8 @@ pub fn nscd_solve(world: &mut World, res: &mut Resources) {
 }
 
 /// How many sub-steps the step takes: enough that no body travels more than
-/// `solver.max_step_travel` smallest grain radii in one.
-fn sub_steps(bodies: &SolverBodies, params: &Params) -> u32 {
-    let r_min = bodies.radius[..bodies.grains]
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
+/// `solver.max_step_travel` smallest grain radii (`r_min`) in one.
+fn sub_steps(bodies: &SolverBodies, params: &Params, r_min: f64) -> u32 {
     let travel = bodies.max_speed() * params.dt / (params.solver.max_step_travel * r_min);
     if travel > 1.0 {
         travel.ceil().min(u32::MAX as f64) as u32
@@ -69,9 +69,9 @@ fn sub_steps(bodies: &SolverBodies, params: &Params) -> u32 {
 }
 
 /// One Moreau–Jean (sub-)step of `h` seconds on the bodies' arrays, with `cohesion_share` of
-/// the step's cohesive impulses; returns what it measured of itself (the counts and the
+/// the step's cohesive impulses, among grains whose smallest radius is `r_min`; returns what it measured of itself (the counts and the
 /// largest overlap, not the kinetic energy and bridges, which other systems measure).
-fn sub_step(res: &mut Resources, h: f64, cohesion_share: f64) -> StepStats {
+fn sub_step(res: &mut Resources, h: f64, cohesion_share: f64, r_min: f64) -> StepStats {
     let Resources {
         params,
         materials,
@@ -104,7 +104,14 @@ fn sub_step(res: &mut Resources, h: f64, cohesion_share: f64) -> StepStats {
         bodies, &start, &x_mid, candidates, params, dt, materials, warm_start, &cohesion,
     ));
     let tolerance = params.solver.tolerance(dt);
-    let report = solve(bodies, contacts, tolerance, params.solver.max_iter);
+    let max_violation = params.solver.overlap_tol(r_min) / dt;
+    let report = solve(
+        bodies,
+        contacts,
+        tolerance,
+        max_violation,
+        params.solver.max_iter,
+    );
     let push = push_out(bodies, contacts, params, dt);
 
     warm_start.clear();
@@ -186,6 +193,8 @@ fn push_out(
         bodies,
         &mut overlapping,
         params.solver.tolerance(dt),
+        // its own bias is the overlap it removes, a part of it in this step
+        f64::INFINITY,
         params.solver.max_iter,
     );
     Some(std::mem::replace(&mut bodies.vel, velocities))
