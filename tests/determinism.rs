@@ -28,7 +28,7 @@ in_both_dims! {
                 let mut app = rained_box_of(5, 4000, 4.0);
                 app.resources.params.solver.displacement_tol = Some(3e-8);
                 app.run_until(0.03);
-                (state_bits(&app), app.resources.stats.contacts)
+                (state_bits(&app), app.resources.stats.solve.contacts)
             })
         };
         let ((one, contacts), (two, _)) = (run(1), run(2));

@@ -9,7 +9,7 @@ in_both_dims! {
     /// `None` if the step did not converge.
     fn violation(app: &App) -> Option<f64> {
         let res = &app.resources;
-        res.stats.converged.then(|| {
+        res.stats.solve.converged.then(|| {
             res.contacts
                 .iter()
                 .map(|c| -res.params.dt * (c.relative_velocity(&res.bodies.vel).dot(c.n) + c.bias))

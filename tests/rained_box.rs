@@ -14,7 +14,7 @@ in_both_dims! {
             app.step();
             let stats = app.resources.stats;
             peak = peak.max(stats.kinetic_energy);
-            worst_overlap = worst_overlap.max(stats.max_overlap);
+            worst_overlap = worst_overlap.max(stats.solve.max_overlap);
             energy.push(stats.kinetic_energy);
         }
         // the whole last 0.3 s at rest: below 1e-4 of the peak, i.e. speeds below 1 % of the

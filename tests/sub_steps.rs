@@ -21,7 +21,7 @@ in_both_dims! {
         let n = expected_sub_steps(&params, v0.length(), r);
         assert!(n > 5, "the grain is fast enough to need sub-steps ({n})");
         app.step();
-        assert_eq!(app.resources.stats.sub_steps, n);
+        assert_eq!(app.resources.stats.solve.sub_steps, n);
         let (x, v) = first_grain(&app);
         let dt = params.dt;
         let exact = x0 + v0 * dt + 0.5 * params.gravity * dt * dt;
@@ -35,7 +35,7 @@ in_both_dims! {
         let mut app = app_with(0.4, Params::default());
         app.spawn_grain(GrainSpec { velocity: 0.1 * Vector::X, ..grain_at(UP, r) });
         app.step();
-        assert_eq!(app.resources.stats.sub_steps, 1);
+        assert_eq!(app.resources.stats.solve.sub_steps, 1);
     }
 
     #[test]
@@ -49,7 +49,7 @@ in_both_dims! {
         let height = r + 0.5 * speed * params.dt;
         app.spawn_grain(GrainSpec { velocity: -speed * UP, ..grain_at(height * UP, r) });
         app.step();
-        assert_eq!(app.resources.stats.sub_steps, expected_sub_steps(&params, speed, r));
+        assert_eq!(app.resources.stats.solve.sub_steps, expected_sub_steps(&params, speed, r));
         for _ in 0..10 {
             let (x, v) = first_grain(&app);
             assert!(x.dot(UP) - r > -1e-12 * r, "overlap {}", r - x.dot(UP));

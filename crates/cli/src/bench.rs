@@ -272,10 +272,10 @@ macro_rules! time_case {
         while app.resources.clock.step < steps {
             app.step();
             let stats = &app.resources.stats;
-            updates += stats.updates;
-            contacts += stats.contacts as u64;
-            max_overlap = max_overlap.max(stats.max_overlap);
-            unconverged += u64::from(!stats.converged);
+            updates += stats.solve.updates;
+            contacts += stats.solve.contacts as u64;
+            max_overlap = max_overlap.max(stats.solve.max_overlap);
+            unconverged += u64::from(!stats.solve.converged);
             bar.inc(1);
         }
         bar.finish_and_clear();

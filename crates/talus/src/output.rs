@@ -217,8 +217,8 @@ fn run_from(
     while app.resources.clock.step < total_steps {
         app.step();
         let stats = app.resources.stats;
-        totals.iterations += u64::from(stats.iterations);
-        interval_overlap = interval_overlap.max(stats.max_overlap);
+        totals.iterations += u64::from(stats.solve.iterations);
+        interval_overlap = interval_overlap.max(stats.solve.max_overlap);
         let clock = app.resources.clock;
         if clock.step % steps_per_row == 0 || clock.step == total_steps {
             let observed: Vec<String> = app
@@ -233,11 +233,11 @@ fn run_from(
                 "{},{},{},{},{},{},{},{},{},{},{}",
                 clock.time,
                 stats.kinetic_energy,
-                stats.contacts,
-                stats.active_contacts,
-                stats.iterations,
-                stats.residual,
-                u8::from(stats.converged),
+                stats.solve.contacts,
+                stats.solve.active_contacts,
+                stats.solve.iterations,
+                stats.solve.residual,
+                u8::from(stats.solve.converged),
                 interval_overlap,
                 app.resources.unconverged_steps,
                 stats.bridges,

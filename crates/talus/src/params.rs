@@ -3,7 +3,6 @@
 use crate::capillary::CapillaryParams;
 use crate::math::{UP, Vector};
 use crate::measure::MeasureParams;
-use crate::solver::Tolerance;
 use serde::{Deserialize, Serialize};
 
 /// How a grain's mass and rotational inertia follow from its radius and density.
@@ -68,23 +67,8 @@ pub struct SolverParams {
     pub max_step_travel: f64,
 }
 
-/// [`SolverParams::overlap_tol`]'s default, in smallest grain radii.
+/// The default of [`SolverParams::overlap_tol`], in smallest grain radii.
 pub const OVERLAP_TOL_REL: f64 = 1e-3;
-
-impl SolverParams {
-    /// The stopping rule of the NLGS for a step of `dt` seconds.
-    pub fn tolerance(&self, dt: f64) -> Tolerance {
-        match self.displacement_tol {
-            Some(tol) => Tolerance::Displacement { tol, dt },
-            None => Tolerance::Impulse(self.tol),
-        }
-    }
-
-    /// [`SolverParams::overlap_tol`] (m) among grains whose smallest radius is `r_min`.
-    pub fn overlap_tol(&self, r_min: f64) -> f64 {
-        self.overlap_tol.unwrap_or(OVERLAP_TOL_REL * r_min)
-    }
-}
 
 impl Default for SolverParams {
     fn default() -> Self {

@@ -4,7 +4,7 @@ use crate::geometry::CellGrid;
 use crate::materials::MaterialTable;
 use crate::measure::Observables;
 use crate::params::Params;
-use crate::solver::{Contact, SolverBodies, WarmStart};
+use crate::solver::{Contact, SolverBodies, StepReport, WarmStart};
 use hecs::CommandBuffer;
 use rustc_hash::FxHashMap;
 use std::time::Duration;
@@ -21,23 +21,8 @@ pub struct Clock {
 /// What the last step measured of itself.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepStats {
-    /// NLGS sweeps (over all sub-steps).
-    pub iterations: u32,
-    /// Single-contact NLGS updates (the push-out's not counted).
-    pub updates: u64,
-    /// Relative quadratic change of the impulses over the last sweep.
-    pub residual: f64,
-    /// Whether the solve converged within `max_iter` (in every sub-step).
-    pub converged: bool,
-    /// Sub-steps the step was done in (1 unless a body would have travelled more than
-    /// `solver.max_step_travel` smallest radii).
-    pub sub_steps: u32,
-    /// Contacts in the problem (pairs within the alert distance).
-    pub contacts: usize,
-    /// Contacts carrying a normal impulse.
-    pub active_contacts: usize,
-    /// Largest overlap at the end of the step (m), from the linearised gaps.
-    pub max_overlap: f64,
+    /// The solver's own counts (`nscd_solve`).
+    pub solve: StepReport,
     /// Kinetic energy of the grains at the end of the step (J).
     pub kinetic_energy: f64,
     /// Capillary bridges in the step (grain–grain and grain–wall).

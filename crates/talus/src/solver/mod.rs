@@ -6,7 +6,9 @@ mod bodies;
 mod colour;
 mod contact;
 mod nlgs;
+mod step;
 
 pub use bodies::{BodyVelocity, SolverBodies};
 pub use contact::{Contact, Impulse, WarmStart, pair_key};
 pub use nlgs::{PARALLEL_CONTACTS, SolveReport, Tolerance, solve};
+pub use step::{StepInput, StepReport, step};
