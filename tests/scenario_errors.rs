@@ -174,3 +174,138 @@ fn negative_rolling_resistance_is_refused() {
     let nan = "[[friction]]\nbetween = [\"sand\", \"sand\"]\nmu = 0.4\nmu_r = nan\n\n[[wall]]";
     assert_names(&error_of("[[wall]]", nan), "friction[0].mu_r");
 }
+
+/// The scenario with its one list grain replaced by `fill`.
+fn with_fill(fill: &str) -> (&'static str, String) {
+    (
+        r#"fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }] }"#,
+        format!("fill = {fill}"),
+    )
+}
+
+/// Inputs that ran, panicked or named no key before, each with the key its error must name
+/// and a part of its message: the regression corpus of the reliability issue.
+#[test]
+fn nonsense_is_refused_with_its_key() {
+    let random = |count: &str| {
+        with_fill(&format!(
+            r#"{{ kind = "random", min = [-0.001, 0.0], max = [0.001, 0.002], count = {count}, radius = [1e-4, 1e-4] }}"#
+        ))
+    };
+    let cases: Vec<((&str, String), &str, &str)> = vec![
+        (
+            random("9223372036854775807"),
+            "grains[0].fill.count",
+            "more than 10000000 grains",
+        ),
+        (random("0"), "grains[0].fill.count", "at least 1"),
+        (
+            with_fill(
+                r#"{ kind = "lattice", min = [-1e6, 0.0], max = [1e6, 1e6], radius = 1e-6, spacing = 2e-6 }"#,
+            ),
+            "grains[0].fill.spacing",
+            "more than 10000000 grains",
+        ),
+        (
+            with_fill(r#"{ kind = "list", grains = [] }"#),
+            "grains[0].fill.grains",
+            "lists no grain",
+        ),
+        (
+            with_fill(
+                r#"{ kind = "list", grains = [{ position = [0.0, 0.001], radius = 3e-4 }, { position = [1e-4, 0.001], radius = 3e-4 }] }"#,
+            ),
+            "grains[0].fill.grains[1]",
+            "overlaps grains[0]'s grain 0",
+        ),
+        (
+            ("duration = 0.01", "duration = 1e-5".into()),
+            "duration",
+            "shorter than one step",
+        ),
+        (
+            ("density = 2650.0", "density = 1e-300".into()),
+            "material[0].density",
+            "not a material's density",
+        ),
+        (
+            ("dim = 2", "dim = 2\ngravity = [0.0, -9.81, 0.0]".into()),
+            "gravity (line 3)",
+            "invalid length 3, expected 2 components",
+        ),
+        (
+            ("dim = 2", "dim = 2\ngravity = [0.0, \"down\"]".into()),
+            "gravity[1] (line 3)",
+            "invalid type",
+        ),
+        (
+            (
+                r#"shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }"#,
+                r#"shape = { kind = "segment", a = [0.0, 0.0], b = [0.0, 0.0] }"#.into(),
+            ),
+            "wall[0].shape.b",
+            "two ends coincide",
+        ),
+        (
+            (
+                r#"shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }"#,
+                r#"shape = { kind = "mesh", vertices = [], indices = [] }"#.into(),
+            ),
+            "wall[0].shape.indices",
+            "at least one segment",
+        ),
+        (
+            ("dt = 1e-4", "dt = 1e-4\ndt = 2e-4".into()),
+            "dt (line 5)",
+            "duplicate key `dt`, first set at line 4",
+        ),
+        (
+            (
+                "[[wall]]",
+                "[solver]\ntol = 1e-4\n\n[solver]\ntol = 1e-3\n\n[[wall]]".into(),
+            ),
+            "solver (line 15)",
+            "duplicate key `solver`, first set at line 12",
+        ),
+        (
+            ("[[wall]]", "[domian]\nmin = [0.0, 0.0]\n\n[[wall]]".into()),
+            "domian (line 12)",
+            "did you mean `domain`?",
+        ),
+        (
+            ("kind = \"list\"", "kind = \"lits\"".into()),
+            "grains[0].fill.kind (line 18)",
+            "did you mean `list`?",
+        ),
+    ];
+    for ((from, to), key, message) in cases {
+        let error = error_of(from, &to);
+        assert_names(&error, key);
+        assert!(error.contains(message), "`{message}` not in: {error}");
+    }
+    let no_grains = GOOD.split("[[grains]]").next().unwrap();
+    let error = Scenario::parse(no_grains, Path::new("bad.toml"))
+        .and_then(|s| s.build().map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert_names(&error, "grains: no grains");
+}
+
+#[test]
+fn unusual_values_are_warned_of() {
+    let good = Scenario::parse(GOOD, Path::new("good.toml")).unwrap();
+    assert!(good.warnings().is_empty(), "{:?}", good.warnings());
+    let floor = "[[wall]]\nmaterial = \"sand\"\nshape = { kind = \"plane\", point = [0.0, 0.0], normal = [0.0, 1.0] }\n";
+    let unusual = GOOD
+        .replace(floor, "")
+        .replace("default_friction = 0.4", "default_friction = 1e9");
+    let warnings = Scenario::parse(&unusual, Path::new("w.toml"))
+        .unwrap()
+        .warnings();
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(warnings[0].starts_with("wall: no walls"), "{warnings:?}");
+    assert!(
+        warnings[1].starts_with("default_friction: 1000000000"),
+        "{warnings:?}"
+    );
+}

@@ -418,8 +418,9 @@ pub fn run_scenario_with(
     renderer: Result<Renderer, RenderError>,
     start: Start,
 ) -> Result<Outputs> {
-    // Parsed before anything is written, so that a bad file leaves the run folder alone.
+    // Checked before anything is written, so that a bad file leaves the run folder alone.
     let scenario = Scenario::parse(path, text)?;
+    scenario.check(path)?;
     let renderer = match renderer {
         Ok(renderer) => Some(renderer),
         Err(e) => {
@@ -434,6 +435,7 @@ pub fn run_scenario_with(
 /// data: `series.csv`, `summary.json` and the snapshots (for a later `talus render`).
 pub fn run_data(path: &Path, text: &str, out: &Path, start: Start) -> Result<()> {
     let scenario = Scenario::parse(path, text)?;
+    scenario.check(path)?;
     simulate(
         path,
         text,

@@ -75,6 +75,19 @@ impl Scenario {
         })
     }
 
+    /// Builds the simulation once, to check every value before a run writes anything, and
+    /// prints the scenario's warnings (legal but unusual values) on stderr.
+    pub fn check(&self, path: &Path) -> Result<()> {
+        let warnings = match self {
+            Scenario::Two(s) => s.build().map(|_| s.warnings())?,
+            Scenario::Three(s) => s.build().map(|_| s.warnings())?,
+        };
+        for warning in warnings {
+            eprintln!("warning: {}: {warning}", path.display());
+        }
+        Ok(())
+    }
+
     /// The scenario that `talus run` kept in `rundir`.
     pub fn of_run(rundir: &Path) -> Result<Scenario> {
         let path = rundir.join(SCENARIO);
@@ -113,9 +126,17 @@ impl Scenario {
 
 /// The `dim` key of a scenario, read before choosing the 2D or the 3D build.
 fn dim_of(path: &Path, text: &str) -> Result<i64> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
+    let table: toml::Table = match text.parse() {
+        Ok(table) => table,
+        // not TOML: the engine's parser names the key and the line (either build's does)
+        Err(e) => {
+            let e: toml::de::Error = e;
+            return Err(match talus2d::scenario::Scenario::parse(text, path) {
+                Err(named) => named.into(),
+                Ok(_) => anyhow::anyhow!("{}: {}", path.display(), e.message()),
+            });
+        }
+    };
     match table.get("dim") {
         Some(toml::Value::Integer(d)) => Ok(*d),
         Some(other) => bail!("{}: dim: must be 2 or 3, not {other}", path.display()),

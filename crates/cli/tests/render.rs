@@ -210,18 +210,28 @@ fn render_names_a_missing_or_empty_run_folder() {
 
 #[test]
 fn a_bad_scenario_is_refused_before_the_run_folder_is_touched() {
-    let (out, scenario) = setup("cli-bad", &PILE_2D.replace("dim = 2", "dim = 4"));
-    let text = std::fs::read_to_string(&scenario).unwrap();
-    let error = run_scenario(
-        &scenario,
-        &text,
-        &out,
-        &RenderOptions::default(),
-        Start::New,
-    )
-    .unwrap_err();
-    assert!(format!("{error:#}").contains("dim"), "{error:#}");
-    assert!(!out.exists());
+    // one the parser refuses, one only building the simulation finds
+    let lattice = "max = [0.0012, 0.003]";
+    for (bad, key) in [
+        (PILE_2D.replace("dim = 2", "dim = 4"), "dim"),
+        (
+            PILE_2D.replace(lattice, "max = [0.0012, 0.0003]"),
+            "grains[0].fill.max",
+        ),
+    ] {
+        let (out, scenario) = setup("cli-bad", &bad);
+        let text = std::fs::read_to_string(&scenario).unwrap();
+        let error = run_scenario(
+            &scenario,
+            &text,
+            &out,
+            &RenderOptions::default(),
+            Start::New,
+        )
+        .unwrap_err();
+        assert!(format!("{error:#}").contains(key), "{error:#}");
+        assert!(!out.exists());
+    }
 }
 
 #[test]

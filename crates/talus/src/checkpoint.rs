@@ -88,12 +88,12 @@ pub struct Checkpoint {
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     /// The file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: std::path::PathBuf,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The file is not a checkpoint of this build.
     #[error("{}: not a talus {DIM}D checkpoint ({reason})", path.display())]
@@ -282,17 +282,17 @@ impl Checkpoint {
     /// Writes the checkpoint to `path` through a temporary file and a rename.
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let bytes = postcard::to_stdvec(self).expect("a checkpoint is plain data");
-        crate::output::write_atomic(path, &bytes).map_err(|source| CheckpointError::Io {
+        crate::output::write_atomic(path, &bytes).map_err(|cause| CheckpointError::Io {
             path: path.to_owned(),
-            source,
+            cause,
         })
     }
 
     /// Reads the checkpoint at `path`.
     pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
-        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+        let bytes = std::fs::read(path).map_err(|cause| CheckpointError::Io {
             path: path.to_owned(),
-            source,
+            cause,
         })?;
         let format = |reason: String| CheckpointError::Format {
             path: path.to_owned(),

@@ -23,20 +23,20 @@ pub enum RunError {
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
     /// The deposit did not settle.
-    #[error("{}: settle: {source}", file.display())]
+    #[error("{}: settle: {cause}", file.display())]
     Settle {
         /// The scenario file.
         file: PathBuf,
         /// What happened.
-        source: crate::SettleError,
+        cause: crate::SettleError,
     },
     /// An output could not be written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }
 
@@ -174,7 +174,7 @@ fn run_from(
     let mut app = scenario.build()?;
     let io = |path: &Path| {
         let path = path.to_owned();
-        move |source| RunError::Io { path, source }
+        move |cause| RunError::Io { path, cause }
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     let series_path = out.join("series.csv");
@@ -316,9 +316,9 @@ fn settle_deposit(
     let started = Instant::now();
     let settled = app
         .settle(settle, progress)
-        .map_err(|source| RunError::Settle {
+        .map_err(|cause| RunError::Settle {
             file: scenario.file.clone(),
-            source,
+            cause,
         })?;
     Ok(SettleSummary {
         time_s: settled.time,

@@ -91,8 +91,10 @@ impl Default for SolverParams {
 #[serde(deny_unknown_fields)]
 pub struct Domain {
     /// Lower corner (m).
+    #[serde(deserialize_with = "crate::scenario::vector")]
     pub min: Vector,
     /// Upper corner (m).
+    #[serde(deserialize_with = "crate::scenario::vector")]
     pub max: Vector,
 }
 

@@ -43,6 +43,7 @@ pub struct Scenario {
     pub dt: f64,
     /// Gravitational acceleration (m/s^2). Default 9.81 m/s^2 down.
     #[serde(default = "default_gravity")]
+    #[serde(deserialize_with = "vector")]
     pub gravity: Vector,
     /// Interval between two output rows and snapshots (s).
     pub output_interval: f64,
@@ -90,6 +91,33 @@ pub struct Scenario {
     /// Where the scenario was read from (set by [`Scenario::load`]).
     #[serde(skip)]
     pub file: PathBuf,
+}
+
+/// "N components", N the build's dimension.
+const COMPONENTS: &str = if DIM == 2 {
+    "2 components"
+} else {
+    "3 components"
+};
+
+/// A vector of exactly [`DIM`] components (glam's own reader ignores any beyond them).
+pub(crate) fn vector<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vector, D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    if v.len() != DIM {
+        return Err(serde::de::Error::invalid_length(v.len(), &COMPONENTS));
+    }
+    Ok(Vector::from_slice(&v))
+}
+
+/// A list of [`vector`]s.
+fn vectors<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Vector>, D::Error> {
+    Vec::<Vec<f64>>::deserialize(d)?
+        .into_iter()
+        .map(|v| match v.len() {
+            DIM => Ok(Vector::from_slice(&v)),
+            n => Err(serde::de::Error::invalid_length(n, &COMPONENTS)),
+        })
+        .collect()
 }
 
 fn default_seed() -> u64 {
@@ -143,6 +171,7 @@ pub struct WallSpec {
 #[serde(deny_unknown_fields)]
 pub struct LiftSpec {
     /// Velocity (m/s).
+    #[serde(deserialize_with = "vector")]
     pub velocity: Vector,
     /// Start time (s). Default 0.
     #[serde(default)]
@@ -156,28 +185,35 @@ pub enum ShapeSpec {
     /// A plane through `point` with the grains on the side of `normal`.
     Plane {
         /// A point of the plane (m).
+        #[serde(deserialize_with = "vector")]
         point: Vector,
         /// The normal pointing towards the grains.
+        #[serde(deserialize_with = "vector")]
         normal: Vector,
     },
     /// A segment (2D) from `a` to `b` (m).
     Segment {
         /// First end (m).
+        #[serde(deserialize_with = "vector")]
         a: Vector,
         /// Second end (m).
+        #[serde(deserialize_with = "vector")]
         b: Vector,
     },
     /// A solid box with the grains outside.
     Box {
         /// Centre (m).
+        #[serde(deserialize_with = "vector")]
         center: Vector,
         /// Half-sizes (m).
+        #[serde(deserialize_with = "vector")]
         half_extents: Vector,
     },
     /// The inner surface of a vertical cylinder (3D) or of a vertical channel (2D: two walls),
     /// with the grains inside.
     Cylinder {
         /// Centre of the axis at mid-height (m).
+        #[serde(deserialize_with = "vector")]
         center: Vector,
         /// Inner radius (m).
         radius: f64,
@@ -187,6 +223,7 @@ pub enum ShapeSpec {
     /// A triangle mesh (3D) or a polyline (2D).
     Mesh {
         /// Vertices (m).
+        #[serde(deserialize_with = "vectors")]
         vertices: Vec<Vector>,
         /// Triangles (3D, three vertex indices each) or segments (2D, two each).
         indices: Vec<Vec<u32>>,
@@ -219,8 +256,10 @@ pub enum FillSpec {
     /// `count` grains at random, non-overlapping, in a box.
     Random {
         /// Lower corner of the box (m).
+        #[serde(deserialize_with = "vector")]
         min: Vector,
         /// Upper corner of the box (m).
+        #[serde(deserialize_with = "vector")]
         max: Vector,
         /// Number of grains.
         count: usize,
@@ -234,6 +273,7 @@ pub enum FillSpec {
     /// compact random deposit (see [`crate::scenes::deposit`]).
     Deposit {
         /// The centre of the enclosure's floor, on its axis (m).
+        #[serde(deserialize_with = "vector")]
         base: Vector,
         /// Width of the 2D box, or diameter of the 3D cylinder (m).
         width: f64,
@@ -248,8 +288,10 @@ pub enum FillSpec {
     /// Grains of one radius on a square (2D) or cubic (3D) lattice filling a box.
     Lattice {
         /// Lower corner of the box (m).
+        #[serde(deserialize_with = "vector")]
         min: Vector,
         /// Upper corner of the box (m).
+        #[serde(deserialize_with = "vector")]
         max: Vector,
         /// Radius (m).
         radius: f64,
@@ -263,11 +305,13 @@ pub enum FillSpec {
 #[serde(deny_unknown_fields)]
 pub struct GrainEntry {
     /// Centre (m).
+    #[serde(deserialize_with = "vector")]
     pub position: Vector,
     /// Radius (m).
     pub radius: f64,
     /// Initial velocity (m/s). Default 0.
     #[serde(default)]
+    #[serde(deserialize_with = "vector")]
     pub velocity: Vector,
 }
 
@@ -327,8 +371,19 @@ expectations!(
 /// its value is 0, the difference of the fitted angles.
 pub const ANGLES_AGREE: &str = "angles_agree_deg";
 
-/// Overlap with a wall tolerated at start, relative to the grain's radius.
+/// Overlap with a wall or a grain tolerated at start, relative to the grain's radius.
 const START_OVERLAP_TOLERANCE: f64 = 1e-6;
+
+/// The most grains a scenario may hold: each takes about 1 kB across the world, the solver's
+/// arrays and the outputs, so that ten million fill 10 GB.
+pub const MAX_GRAINS: usize = 10_000_000;
+const MAX_GRAINS_WHY: &str = "each grain takes about 1 kB, so that ten million fill 10 GB";
+
+/// The densities a material may have (kg/m^3): from foams to beyond osmium.
+const DENSITIES: std::ops::RangeInclusive<f64> = 1.0..=1e5;
+
+/// Friction coefficients above this are legal, but unusual enough for a warning.
+const UNUSUAL_FRICTION: f64 = 2.0;
 
 impl Scenario {
     /// Reads and parses `file`.
@@ -343,10 +398,11 @@ impl Scenario {
 
     /// Parses the text of a scenario, `file` naming it in errors.
     pub fn parse(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
-        let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError {
-            file: file.to_owned(),
-            key: key_of_parse_error(text, &e),
-            message: e.message().to_owned(),
+        let document =
+            toml::Deserializer::parse(text).map_err(|e| parse_error(text, file, "", &e))?;
+        let mut s: Scenario = serde_path_to_error::deserialize(document).map_err(|e| {
+            let path = e.path().to_string();
+            parse_error(text, file, &path, e.inner())
         })?;
         s.file = file.to_owned();
         Ok(s)
@@ -411,6 +467,15 @@ impl Scenario {
         }
         self.positive("dt", self.dt)?;
         self.positive("duration", self.duration)?;
+        if self.duration < self.dt {
+            return Err(self.error(
+                "duration",
+                format!(
+                    "{} s is shorter than one step (dt = {} s)",
+                    self.duration, self.dt
+                ),
+            ));
+        }
         self.positive("output_interval", self.output_interval)?;
         self.finite("gravity", self.gravity)?;
         let s = &self.solver;
@@ -503,7 +568,19 @@ impl Scenario {
                     format!("`{}` is defined twice", m.name),
                 ));
             }
-            self.positive(&format!("material[{k}].density"), m.density)?;
+            let key = format!("material[{k}].density");
+            self.positive(&key, m.density)?;
+            if !DENSITIES.contains(&m.density) {
+                return Err(self.error(
+                    key,
+                    format!(
+                        "{:e} kg/m^3 is not a material's density (from {:e} to {:e})",
+                        m.density,
+                        DENSITIES.start(),
+                        DENSITIES.end()
+                    ),
+                ));
+            }
             table.add(&m.name, m.density, self.default_friction);
         }
         let n = table.names().len() as MaterialId;
@@ -554,6 +631,10 @@ impl Scenario {
         for (k, wall) in self.walls.iter().enumerate() {
             self.spawn_wall(&mut app, k, wall)?;
         }
+        if self.grains.is_empty() {
+            return Err(self.error("grains", "no grains: add a `[[grains]]` set"));
+        }
+        let mut placed = Placed::default();
         for (k, set) in self.grains.iter().enumerate() {
             let key = format!("grains[{k}]");
             let material = self.material(
@@ -561,8 +642,26 @@ impl Scenario {
                 &app.resources.materials,
                 &set.material,
             )?;
-            for (position, radius, velocity) in self.fill(&key, &set.fill)? {
+            let grains = self.fill(&key, &set.fill)?;
+            if placed.grains.len() + grains.len() > MAX_GRAINS {
+                return Err(self.error(
+                    key,
+                    format!("more than {MAX_GRAINS} grains in all ({MAX_GRAINS_WHY})"),
+                ));
+            }
+            for (g, &(position, radius, velocity)) in grains.iter().enumerate() {
                 self.check_walls(&app, &key, position, radius)?;
+                if let Some(other) = placed.overlapping(position, radius) {
+                    let at = match set.fill {
+                        FillSpec::List { .. } => format!("{key}.fill.grains[{g}]"),
+                        _ => format!("{key}.fill"),
+                    };
+                    return Err(self.error(
+                        at,
+                        format!("the grain at {position} (radius {radius}) overlaps {other}"),
+                    ));
+                }
+                placed.add(position, radius, format!("{key}'s grain {g}"));
                 let spec = GrainSpec {
                     position,
                     radius,
@@ -598,6 +697,9 @@ impl Scenario {
                     self.finite(&format!("{key}.a"), *a)?,
                     self.finite(&format!("{key}.b"), *b)?,
                 );
+                if a == b {
+                    return Err(self.error(format!("{key}.b"), "the segment's two ends coincide"));
+                }
                 (SharedShape::segment(a, b).into(), Vector::ZERO)
             }
             ShapeSpec::Box {
@@ -660,6 +762,13 @@ impl Scenario {
         vertices: &[Vector],
         indices: &[Vec<u32>],
     ) -> Result<WallShape, ScenarioError> {
+        if indices.is_empty() {
+            let simplex = if DIM == 2 { "segment" } else { "triangle" };
+            return Err(self.error(
+                format!("{key}.indices"),
+                format!("a mesh needs at least one {simplex}"),
+            ));
+        }
         let mut simplices = Vec::with_capacity(indices.len());
         for (k, s) in indices.iter().enumerate() {
             let simplex: [u32; DIM] = s.as_slice().try_into().map_err(|_| {
@@ -699,6 +808,9 @@ impl Scenario {
             Ok(Region { min, max })
         };
         match fill {
+            FillSpec::List { grains } if grains.is_empty() => {
+                Err(self.error(format!("{key}.grains"), "lists no grain"))
+            }
             FillSpec::List { grains } => grains
                 .iter()
                 .enumerate()
@@ -719,6 +831,7 @@ impl Scenario {
             } => {
                 let region = region(*min, *max)?;
                 self.radius_range(&key, radius)?;
+                self.count(&key, *count)?;
                 let grains = random_fill(
                     region,
                     *count,
@@ -742,6 +855,7 @@ impl Scenario {
                 let base = self.finite(&format!("{key}.base"), *base)?;
                 self.positive(&format!("{key}.width"), *width)?;
                 self.radius_range(&key, radius)?;
+                self.count(&key, *count)?;
                 let enclosure = Enclosure {
                     base,
                     width: *width,
@@ -780,13 +894,64 @@ impl Scenario {
                         self.error(format!("{key}.spacing"), "must be at least the diameter")
                     );
                 }
+                // counted before the lattice is laid out: a box of a million spacings a side
+                // would not fit in memory
+                let sites: f64 = (0..DIM)
+                    .map(|d| ((region.max[d] - region.min[d]) / spacing).floor() + 1.0)
+                    .product();
+                if sites > MAX_GRAINS as f64 {
+                    return Err(self.error(
+                        format!("{key}.spacing"),
+                        format!("the box holds about {sites:e} sites, more than {MAX_GRAINS} grains ({MAX_GRAINS_WHY})"),
+                    ));
+                }
                 let grains = lattice_fill(region, *radius, *spacing);
+                if grains.is_empty() {
+                    return Err(self.error(
+                        format!("{key}.max"),
+                        format!("the box holds no grain of radius {radius} m"),
+                    ));
+                }
                 Ok(grains
                     .into_iter()
                     .map(|(x, r)| (x, r, Vector::ZERO))
                     .collect())
             }
         }
+    }
+
+    /// Checks a fill's grain count.
+    fn count(&self, key: &str, count: usize) -> Result<(), ScenarioError> {
+        let key = format!("{key}.count");
+        match count {
+            0 => Err(self.error(key, "must be at least 1")),
+            n if n > MAX_GRAINS => Err(self.error(
+                key,
+                format!("{n} is more than {MAX_GRAINS} grains ({MAX_GRAINS_WHY})"),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// What is legal but unusual in the scenario, each as `key: why`: the run goes on.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if self.walls.is_empty() {
+            warnings.push("wall: no walls: the grains fall freely".to_owned());
+        }
+        let frictions = std::iter::once(("default_friction".to_owned(), self.default_friction))
+            .chain(
+                (self.friction.iter().enumerate())
+                    .map(|(k, f)| (format!("friction[{k}].mu"), f.mu)),
+            );
+        for (key, mu) in frictions {
+            if mu > UNUSUAL_FRICTION {
+                warnings.push(format!(
+                    "{key}: {mu} is an unusual Coulomb coefficient (sand's is 0.3 to 0.8)"
+                ));
+            }
+        }
+        warnings
     }
 
     /// Checks a `[smallest, largest]` radius range.
@@ -847,34 +1012,137 @@ fn mesh_shape(vertices: Vec<Vector>, triangles: Vec<[u32; 3]>) -> Result<WallSha
         .map_err(|e| format!("not a valid triangle mesh: {e:?}"))
 }
 
-/// The key a parse error points at, with its table and line: the span covers either the key
-/// itself (an unknown key) or its value (a wrong type).
-fn key_of_parse_error(text: &str, error: &toml::de::Error) -> String {
-    let Some(span) = error.span() else {
-        return "(document)".into();
+/// The error of a file that is not TOML or does not fit the schema: the key's full path
+/// (`grains[0].fill.count`, `gravity[1]`) and line, and for an unknown key or kind the known
+/// one it is a typo of, if any.
+fn parse_error(text: &str, file: &Path, path: &str, error: &toml::de::Error) -> ScenarioError {
+    let line_of = |at: usize| text[..at.min(text.len())].matches('\n').count() + 1;
+    let span = error.span();
+    let spelt = span.clone().and_then(|s| text.get(s)).unwrap_or("").trim();
+    let mut message = error.message().trim_end().to_owned();
+    let key = if path.is_empty() || path == "." {
+        // a syntax error: before the schema, so no path; the span is the key at fault
+        spelt.trim_matches(['[', ']', '"']).to_owned()
+    } else {
+        path.to_owned()
     };
-    let start = span.start.min(text.len());
-    let line_start = text[..start].rfind('\n').map_or(0, |k| k + 1);
-    let line = text[..start].matches('\n').count() + 1;
-    let before = text[line_start..start].trim_end();
-    let key = match before.strip_suffix('=') {
-        Some(lhs) => lhs
-            .rsplit(['{', ',', ' '])
-            .find(|w| !w.trim().is_empty())
-            .unwrap_or(""),
-        None => text.get(span.clone()).unwrap_or(""),
+    let key = if key.is_empty() {
+        "(document)".to_owned()
+    } else {
+        key
     };
-    let key = key.trim().trim_matches('"');
-    let table = text[..line_start]
+    if message == "duplicate key" {
+        let first = span
+            .as_ref()
+            .and_then(|s| first_line_of(text, spelt, s.start));
+        message = match first {
+            Some(first) => format!("duplicate key `{key}`, first set at line {first}"),
+            None => format!("duplicate key `{key}`"),
+        };
+    }
+    if let Some(guess) = did_you_mean(&message) {
+        message = format!("{message}; did you mean `{guess}`?");
+    }
+    ScenarioError {
+        file: file.to_owned(),
+        key: match span {
+            Some(span) => format!("{key} (line {})", line_of(span.start)),
+            None => key,
+        },
+        message,
+    }
+}
+
+/// The line of the first line before byte `before` that sets `key` (`key = ...`) or opens
+/// it as a table (`[key]`).
+fn first_line_of(text: &str, key: &str, before: usize) -> Option<usize> {
+    let name = key.trim_matches(['[', ']', '"']);
+    text[..before.min(text.len())]
         .lines()
-        .rev()
-        .map(|l| l.split('#').next().unwrap_or("").trim())
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(['[', ']']).to_owned());
-    let key = match table {
-        Some(t) if !key.is_empty() => format!("{t}.{key}"),
-        Some(t) => t,
-        None => key.to_owned(),
-    };
-    format!("{key} (line {line})")
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(name)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+                || l.trim_end().trim_matches(['[', ']']) == name
+        })
+        .map(|k| k + 1)
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`" (or "unknown variant"), the
+/// expected name within two edits of `x`.
+fn did_you_mean(message: &str) -> Option<&str> {
+    if !message.starts_with("unknown") {
+        return None;
+    }
+    let mut quoted = message.split('`').skip(1).step_by(2);
+    let given = quoted.next()?;
+    quoted
+        .map(|known| (strsim::levenshtein(given, known), known))
+        .filter(|&(d, _)| d <= 2)
+        .min()
+        .map(|(_, known)| known)
+}
+
+/// The grains placed so far, in a hash grid of cells as wide as the largest grain's diameter,
+/// to refuse a listed grain that overlaps one of them.
+#[derive(Default)]
+struct Placed {
+    grains: Vec<(Vector, f64, String)>,
+    /// Only grains added with the cell size that the largest radius so far gave.
+    cells: rustc_hash::FxHashMap<[i64; DIM], Vec<u32>>,
+    cell: f64,
+}
+
+impl Placed {
+    /// The cell of `x`.
+    fn cell_of(&self, x: Vector) -> [i64; DIM] {
+        std::array::from_fn(|d| (x[d] / self.cell).floor() as i64)
+    }
+
+    fn add(&mut self, x: Vector, r: f64, name: String) {
+        if 2.0 * r > self.cell {
+            // a larger grain: cells twice as wide, every grain again
+            self.cell = 4.0 * r;
+            self.cells.clear();
+            for k in 0..self.grains.len() {
+                let c = self.cell_of(self.grains[k].0);
+                self.cells.entry(c).or_default().push(k as u32);
+            }
+        }
+        let c = self.cell_of(x);
+        self.cells
+            .entry(c)
+            .or_default()
+            .push(self.grains.len() as u32);
+        self.grains.push((x, r, name));
+    }
+
+    /// The name of a placed grain that `x`, of radius `r`, overlaps, if any.
+    fn overlapping(&self, x: Vector, r: f64) -> Option<&str> {
+        if self.grains.is_empty() {
+            return None;
+        }
+        // a grain wider than the cells reaches further
+        let reach = ((2.0 * r / self.cell).ceil() as i64).max(1);
+        let centre = self.cell_of(x);
+        let offsets = (0..DIM).fold(vec![[0i64; DIM]], |acc, d| {
+            acc.into_iter()
+                .flat_map(|o| {
+                    (-reach..=reach).map(move |k| {
+                        let mut o = o;
+                        o[d] = k;
+                        o
+                    })
+                })
+                .collect()
+        });
+        offsets.into_iter().find_map(|o| {
+            let c = std::array::from_fn(|d| centre[d] + o[d]);
+            self.cells.get(&c)?.iter().find_map(|&k| {
+                let (y, s, name) = &self.grains[k as usize];
+                (x.distance(*y) < (r + s) * (1.0 - START_OVERLAP_TOLERANCE))
+                    .then_some(name.as_str())
+            })
+        })
+    }
 }
