@@ -14,7 +14,12 @@ in_both_dims! {
 
     /// 120 wet grains settled in an enclosure 4 mm wide, lifted at 5 cm/s from t = 0.
     fn scenario(duration: f64) -> Scenario {
-        let text = format!(
+        Scenario::parse(&text(duration), Path::new("resume.toml")).unwrap()
+    }
+
+    /// The file of [`scenario`].
+    fn text(duration: f64) -> String {
+        format!(
             r#"
 dim = {dim}
 duration = {duration}
@@ -64,8 +69,7 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
             mid = v(0.0, 0.0, 0.005),
             lift = v(0.0, 0.0, 0.05),
             base = v(0.0, 0.0, 0.0),
-        );
-        Scenario::parse(&text, Path::new("resume.toml")).unwrap()
+        )
     }
 
     #[test]
@@ -96,5 +100,70 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
         let quiet = |_: talus::output::RunStatus, _: &talus::snapshot::Snapshot| {};
         let error = talus::output::resume(&scenario(0.1), &dir, quiet).unwrap_err().to_string();
         assert!(error.contains("checkpoint.bin"), "{error}");
+    }
+
+    /// `talus run` of [`scenario`] into `out`, sent `signal` once `ready` holds of the run
+    /// folder; returns its exit code.
+    fn interrupted_run(out: &Path, signal: &str, ready: impl Fn(&Path) -> bool) -> Option<i32> {
+        let file = out.with_extension("toml");
+        std::fs::write(&file, text(0.18)).unwrap();
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_talus"))
+            .args(["run", "--no-render", "--out"])
+            .arg(out)
+            .arg(&file)
+            .stderr(std::process::Stdio::null())
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        while !ready(out) {
+            assert!(child.try_wait().unwrap().is_none(), "the run ended before the signal");
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let sent = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        child.wait().unwrap().code()
+    }
+
+    #[test]
+    fn a_signal_stops_a_run_with_its_checkpoint_and_resume_ends_it_as_never_stopped() {
+        let dir = std::env::temp_dir()
+            .join(format!("talus-signal-{}d-{}", talus::DIM, std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let quiet = |_: talus::output::RunStatus, _: &talus::snapshot::Snapshot| {};
+        let expected = talus::output::run(&scenario(0.18), &dir.join("whole"), quiet).unwrap();
+        // the run folder's scenario.toml is written once the signals are handled, before
+        // the deposit settles; a series row once the lift has begun
+        let settling = |out: &Path| out.join("scenario.toml").is_file();
+        let lifting = |out: &Path| {
+            std::fs::read_to_string(out.join("series.csv")).is_ok_and(|s| s.lines().count() > 2)
+        };
+        for (name, signal, code, ready) in [
+            ("settling", "-INT", 130, &settling as &dyn Fn(&Path) -> bool),
+            ("lifting", "-TERM", 143, &lifting),
+        ] {
+            let out = dir.join(name);
+            assert_eq!(interrupted_run(&out, signal, ready), Some(code), "{name}");
+            let summary: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+            assert_eq!(summary["status"], "interrupted", "{name}");
+            // stopped while settling: no settling summary yet
+            assert_eq!(summary["settle"].is_null(), name == "settling", "{name}");
+            let resumed = std::process::Command::new(env!("CARGO_BIN_EXE_talus"))
+                .args(["run", "--no-render", "--resume"])
+                .arg(&out)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .status()
+                .unwrap();
+            assert!(resumed.success(), "{name}");
+            let summary: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+            assert_eq!(summary["status"], "completed", "{name}");
+            assert_eq!(summary["final"]["state_hash"], expected.end.state_hash.as_str(), "{name}");
+        }
+        std::fs::remove_dir_all(dir).ok();
     }
 }

@@ -238,6 +238,39 @@ pub struct Outputs {
     pub movie: Option<PathBuf>,
 }
 
+/// The exit status of a failed command: 128 plus the signal's number for a run a signal
+/// stopped (130 for SIGINT, 143 for SIGTERM), else 2.
+pub fn exit_code(error: &anyhow::Error) -> u8 {
+    let signal = error
+        .downcast_ref::<talus2d::output::RunError>()
+        .and_then(|e| e.signal())
+        .or_else(|| (error.downcast_ref::<talus3d::output::RunError>()).and_then(|e| e.signal()));
+    signal.map_or(2, |s| (128 + s).min(255) as u8)
+}
+
+/// Makes SIGINT and SIGTERM stop this process's runs where they stand, their checkpoint and
+/// summary written (`output::interrupt_flag`); a second signal ends the process at once.
+fn stop_runs_on_signals() -> Result<()> {
+    static REGISTERED: std::sync::OnceLock<std::io::Result<()>> = std::sync::OnceLock::new();
+    let registered = REGISTERED.get_or_init(|| {
+        use signal_hook::{consts, flag};
+        let pending = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        for signal in [consts::SIGINT, consts::SIGTERM] {
+            // in this order: the shutdown sees the flag as the signals before left it
+            flag::register_conditional_shutdown(signal, 128 + signal, pending.clone())?;
+            flag::register(signal, pending.clone())?;
+            let as_number = signal as usize;
+            flag::register_usize(signal, talus2d::output::interrupt_flag().clone(), as_number)?;
+            flag::register_usize(signal, talus3d::output::interrupt_flag().clone(), as_number)?;
+        }
+        Ok(())
+    });
+    registered
+        .as_ref()
+        .map_err(|e| anyhow::anyhow!("cannot handle SIGINT and SIGTERM: {e}"))
+        .copied()
+}
+
 /// Runs the command line with the process's arguments.
 pub fn main() -> Result<()> {
     let cli = Cli::parse();
@@ -459,18 +492,21 @@ fn simulate(
     renderer: Option<Renderer>,
     start: Start,
 ) -> Result<Recorder> {
-    let mut recorder = match start {
-        Start::New => {
+    let resumed_at = match start {
+        Start::New => None,
+        // a checkpoint of the settling has no snapshot before it: the recording starts anew
+        Start::Resume => scenario.checkpoint_time(out)?,
+    };
+    let mut recorder = match resumed_at {
+        None => {
             store::clear_snapshots(out)?;
             clear_images(out)?;
             vtk::prepare(out)?;
             Recorder::new(out, style, renderer, scenario.clone())?
         }
-        Start::Resume => {
-            let at = scenario.checkpoint_time(out)?;
-            Recorder::resume(out, style, renderer, scenario.clone(), at)?
-        }
+        Some(at) => Recorder::resume(out, style, renderer, scenario.clone(), at)?,
     };
+    stop_runs_on_signals()?;
     // Kept first, so that a killed run's snapshots can still be measured.
     store::write_atomic(&out.join(measure::SCENARIO), text.as_bytes())?;
     let bar = progress_bar(

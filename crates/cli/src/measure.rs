@@ -49,13 +49,20 @@ macro_rules! observe_in {
 }
 
 impl Scenario {
-    /// The simulated time (s) of the checkpoint in `rundir`.
-    pub fn checkpoint_time(&self, rundir: &Path) -> Result<f64> {
-        let path = rundir.join(talus2d::output::CHECKPOINT);
-        Ok(match self {
-            Scenario::Two(_) => talus2d::checkpoint::Checkpoint::read(&path)?.time(),
-            Scenario::Three(_) => talus3d::checkpoint::Checkpoint::read(&path)?.time(),
-        })
+    /// The simulated time (s) of the checkpoint in `rundir`, or `None` if it was taken while
+    /// the deposit settled (before any snapshot).
+    pub fn checkpoint_time(&self, rundir: &Path) -> Result<Option<f64>> {
+        let (time, settling) = match self {
+            Scenario::Two(_) => {
+                let c = talus2d::output::read_checkpoint(rundir)?;
+                (c.time(), c.settling())
+            }
+            Scenario::Three(_) => {
+                let c = talus3d::output::read_checkpoint(rundir)?;
+                (c.time(), c.settling())
+            }
+        };
+        Ok((!settling).then_some(time))
     }
 
     /// Its `[expect]` table, checked: `(name, value, tolerance)`.

@@ -11,6 +11,7 @@ use crate::params::SettleParams;
 use crate::resources::Resources;
 use crate::systems;
 use hecs::{Entity, World};
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// A system: a plain function of the world and the resources, run once a step.
@@ -300,6 +301,21 @@ impl App {
         settle: &SettleParams,
         mut progress: impl FnMut(&App),
     ) -> Result<Settled, SettleError> {
+        let settled = self.settle_or_stop(settle, |app| {
+            progress(app);
+            ControlFlow::Continue(())
+        })?;
+        Ok(settled.continue_value().expect("never stopped"))
+    }
+
+    /// [`App::settle`], stopped after the step where `progress` breaks: the deposit is left
+    /// as it is, still settling, and [`App::settle_or_stop`] goes on with it (as from a
+    /// checkpoint taken then).
+    pub fn settle_or_stop(
+        &mut self,
+        settle: &SettleParams,
+        mut progress: impl FnMut(&App) -> ControlFlow<()>,
+    ) -> Result<ControlFlow<(), Settled>, SettleError> {
         let (mass, r_max) = self
             .world
             .query::<&Grain>()
@@ -315,7 +331,9 @@ impl App {
         let rms_speed = |app: &App| (2.0 * app.resources.stats.kinetic_energy / mass).sqrt();
         loop {
             self.step();
-            progress(self);
+            if progress(self).is_break() {
+                return Ok(ControlFlow::Break(()));
+            }
             let time = self.resources.clock.time;
             if time >= at_least && (mass == 0.0 || rms_speed(self) < settle.speed) {
                 break;
@@ -341,7 +359,7 @@ impl App {
         res.clock = Default::default();
         res.unconverged_steps = 0;
         res.profile = Default::default();
-        Ok(settled)
+        Ok(ControlFlow::Continue(settled))
     }
 
     /// Runs steps until the simulated time reaches `time` (s).

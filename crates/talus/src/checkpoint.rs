@@ -59,8 +59,10 @@ pub struct RunTotals {
     pub settle: Option<crate::output::SettleSummary>,
     /// NLGS sweeps over all steps.
     pub iterations: u64,
-    /// Largest overlap so far (m).
+    /// Largest overlap so far (m), up to the last output interval.
     pub worst_overlap: f64,
+    /// Largest overlap since the last output interval (m).
+    pub interval_overlap: f64,
     /// Wall-clock time so far (s).
     pub wall_s: f64,
 }
@@ -71,6 +73,8 @@ pub struct Checkpoint {
     dim: usize,
     time: f64,
     step: u64,
+    /// Whether the deposit was still settling.
+    settling: bool,
     next_id: u32,
     grains_lost: u64,
     unconverged_steps: u64,
@@ -173,6 +177,7 @@ impl Checkpoint {
             dim: DIM,
             time: res.clock.time,
             step: res.clock.step,
+            settling: res.settling,
             next_id: res.next_id,
             grains_lost: res.grains_lost,
             unconverged_steps: res.unconverged_steps,
@@ -186,9 +191,14 @@ impl Checkpoint {
         }
     }
 
-    /// Simulated time (s).
+    /// Simulated time (s): the settling time while [`Checkpoint::settling`].
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    /// Whether the deposit was still settling.
+    pub fn settling(&self) -> bool {
+        self.settling
     }
 
     /// Puts this state into `app`, freshly built from the same scenario: its grains and
@@ -271,6 +281,7 @@ impl Checkpoint {
             time: self.time,
             step: self.step,
         };
+        res.settling = self.settling;
         res.next_id = self.next_id;
         res.grains_lost = self.grains_lost;
         res.unconverged_steps = self.unconverged_steps;

@@ -10,7 +10,10 @@ use crate::snapshot::{self, Snapshot};
 use serde::Serialize;
 use std::hash::Hasher;
 use std::io::Write;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 /// Why a run failed.
@@ -30,6 +33,32 @@ pub enum RunError {
         /// What happened.
         cause: crate::SettleError,
     },
+    /// The run folder to resume has no checkpoint.
+    #[error(
+        "{}: no {CHECKPOINT} to go on from: the run was stopped before its first output interval, or never started there; run it again",
+        out.display()
+    )]
+    NoCheckpoint {
+        /// The run folder.
+        out: PathBuf,
+    },
+    /// A signal stopped the run; its checkpoint and summary are where it stopped.
+    #[error(
+        "{}: stopped by signal {signal} at t = {time} s{}; its checkpoint is there: go on with `talus run --resume {}`",
+        out.display(),
+        if *settling { " of the settling" } else { "" },
+        out.display()
+    )]
+    Interrupted {
+        /// The run folder.
+        out: PathBuf,
+        /// The signal's number (2: SIGINT, 15: SIGTERM).
+        signal: usize,
+        /// Whether the deposit was still settling.
+        settling: bool,
+        /// Simulated time (s): the settling time while it settled.
+        time: f64,
+    },
     /// An output could not be written.
     #[error("{}: {cause}", path.display())]
     Io {
@@ -38,6 +67,16 @@ pub enum RunError {
         /// The cause.
         cause: std::io::Error,
     },
+}
+
+impl RunError {
+    /// The signal that stopped the run, if one did.
+    pub fn signal(&self) -> Option<usize> {
+        match self {
+            RunError::Interrupted { signal, .. } => Some(*signal),
+            _ => None,
+        }
+    }
 }
 
 /// Where a run stands, for a progress display.
@@ -121,6 +160,8 @@ pub struct SettleSummary {
 pub struct Summary {
     /// The scenario file.
     pub scenario: String,
+    /// Whether the run reached its end.
+    pub status: RunEnd,
     /// Number of dimensions.
     pub dim: usize,
     /// Number of grains at the start.
@@ -161,8 +202,18 @@ pub fn resume(
     out: &Path,
     on_output: impl FnMut(RunStatus, &Snapshot),
 ) -> Result<Summary, RunError> {
-    let checkpoint = Checkpoint::read(&out.join(CHECKPOINT))?;
-    run_from(scenario, out, Some(checkpoint), on_output)
+    run_from(scenario, out, Some(read_checkpoint(out)?), on_output)
+}
+
+/// The checkpoint of the run folder `out`.
+pub fn read_checkpoint(out: &Path) -> Result<Checkpoint, RunError> {
+    let path = out.join(CHECKPOINT);
+    if !path.is_file() {
+        return Err(RunError::NoCheckpoint {
+            out: out.to_owned(),
+        });
+    }
+    Ok(Checkpoint::read(&path)?)
 }
 
 fn run_from(
@@ -178,6 +229,7 @@ fn run_from(
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     let series_path = out.join("series.csv");
+    let checkpoint_path = out.join(CHECKPOINT);
     let dt = app.resources.params.dt;
     let steps_per_row = (scenario.output_interval / dt).round().max(1.0) as u64;
     let total_steps = (scenario.duration / dt).round() as u64;
@@ -187,6 +239,26 @@ fn run_from(
         steps: app.resources.clock.step,
         settling: app.resources.settling,
     };
+    let started = Instant::now();
+    // stops the run where it stands: its checkpoint and its summary so far
+    let interrupt = |app: &App, totals: RunTotals, signal: usize| {
+        let totals = RunTotals {
+            wall_s: totals.wall_s + started.elapsed().as_secs_f64(),
+            ..totals
+        };
+        Checkpoint::capture(app, totals).write(&checkpoint_path)?;
+        write_summary(out, &summary(scenario, app, &totals, RunEnd::Interrupted))?;
+        Err(RunError::Interrupted {
+            out: out.to_owned(),
+            signal,
+            settling: app.resources.settling,
+            time: app.resources.clock.time,
+        })
+    };
+    let resumed_at = checkpoint
+        .as_ref()
+        .filter(|c| !c.settling())
+        .map(Checkpoint::time);
     let mut totals = match &checkpoint {
         Some(checkpoint) => {
             checkpoint.restore(&mut app);
@@ -195,30 +267,34 @@ fn run_from(
         None => RunTotals {
             grains: app.grain_count(),
             r_min: smallest_radius(&app),
-            settle: match &scenario.settle {
-                Some(settle) => Some(settle_deposit(scenario, &mut app, settle, |app| {
-                    if app.resources.clock.step % steps_per_row == 0 {
-                        on_output(status(app), &snapshot::capture(app));
-                    }
-                })?),
-                None => None,
-            },
             ..RunTotals::default()
         },
     };
-    let started = Instant::now();
-    let mut series = std::io::BufWriter::new(
-        open_series(&series_path, checkpoint.as_ref().map(Checkpoint::time))
-            .map_err(io(&series_path))?,
-    );
+    if let Some(settle) = &scenario.settle
+        && (checkpoint.is_none() || resumed_at.is_none())
+    {
+        let settled = settle_deposit(scenario, &mut app, settle, |app| {
+            if app.resources.clock.step % steps_per_row == 0 {
+                on_output(status(app), &snapshot::capture(app));
+            }
+            match interrupted() {
+                0 => ControlFlow::Continue(()),
+                signal => ControlFlow::Break(signal),
+            }
+        })?;
+        match settled {
+            ControlFlow::Continue(settled) => totals.settle = Some(settled),
+            ControlFlow::Break(signal) => return interrupt(&app, totals, signal),
+        }
+    }
+    let mut series =
+        std::io::BufWriter::new(open_series(&series_path, resumed_at).map_err(io(&series_path))?);
     on_output(status(&app), &snapshot::capture(&app));
-    let checkpoint_path = out.join(CHECKPOINT);
-    let mut interval_overlap = 0.0f64;
     while app.resources.clock.step < total_steps {
         app.step();
         let stats = app.resources.stats;
         totals.iterations += u64::from(stats.solve.iterations);
-        interval_overlap = interval_overlap.max(stats.solve.max_overlap);
+        totals.interval_overlap = totals.interval_overlap.max(stats.solve.max_overlap);
         let clock = app.resources.clock;
         if clock.step % steps_per_row == 0 || clock.step == total_steps {
             let observed: Vec<String> = app
@@ -238,7 +314,7 @@ fn run_from(
                 stats.solve.iterations,
                 stats.solve.residual,
                 u8::from(stats.solve.converged),
-                interval_overlap,
+                totals.interval_overlap,
                 app.resources.unconverged_steps,
                 stats.bridges,
                 observed.join(",")
@@ -246,8 +322,8 @@ fn run_from(
             .map_err(io(&series_path))?;
             // a row per interval is cheap to flush, and lets a long run be watched
             series.flush().map_err(io(&series_path))?;
-            totals.worst_overlap = totals.worst_overlap.max(interval_overlap);
-            interval_overlap = 0.0;
+            totals.worst_overlap = totals.worst_overlap.max(totals.interval_overlap);
+            totals.interval_overlap = 0.0;
             Checkpoint::capture(
                 &app,
                 RunTotals {
@@ -258,13 +334,39 @@ fn run_from(
             .write(&checkpoint_path)?;
             on_output(status(&app), &snapshot::capture(&app));
         }
+        match interrupted() {
+            0 => {}
+            signal if app.resources.clock.step < total_steps => {
+                series.flush().map_err(io(&series_path))?;
+                return interrupt(&app, totals, signal);
+            }
+            _ => {}
+        }
     }
     series.flush().map_err(io(&series_path))?;
+    totals.wall_s += started.elapsed().as_secs_f64();
+    let summary = summary(scenario, &app, &totals, RunEnd::Completed);
+    write_summary(out, &summary)?;
+    Ok(summary)
+}
 
+/// How a run ended, as `summary.json` says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunEnd {
+    /// It reached its duration.
+    Completed,
+    /// A signal stopped it; its checkpoint is where it stopped.
+    Interrupted,
+}
+
+/// The summary of the run of `scenario` in `app` so far, with its `totals`.
+fn summary(scenario: &Scenario, app: &App, totals: &RunTotals, status: RunEnd) -> Summary {
     let steps = app.resources.clock.step;
     let last = crate::systems::observables(&app.world, &app.resources);
-    let summary = Summary {
+    Summary {
         scenario: scenario.file.display().to_string(),
+        status,
         dim: crate::DIM,
         grains: totals.grains,
         seed: scenario.seed,
@@ -283,14 +385,14 @@ fn run_from(
             anisotropy: last.anisotropy,
             grains_lost: app.resources.grains_lost,
             observables: last,
-            state_hash: state_hash(&app),
+            state_hash: state_hash(app),
         },
         perf: Perf {
             steps,
-            wall_s: totals.wall_s + started.elapsed().as_secs_f64(),
+            wall_s: totals.wall_s,
             mean_iterations: totals.iterations as f64 / steps.max(1) as f64,
             unconverged_steps: app.resources.unconverged_steps,
-            max_overlap_rel: totals.worst_overlap / totals.r_min,
+            max_overlap_rel: totals.worst_overlap.max(totals.interval_overlap) / totals.r_min,
             systems_s: app
                 .resources
                 .profile
@@ -299,32 +401,54 @@ fn run_from(
                 .map(|(name, total, _)| (name.clone(), total.as_secs_f64()))
                 .collect(),
         },
-    };
-    let json = serde_json::to_string_pretty(&summary).expect("the summary is plain data");
-    let summary_path = out.join("summary.json");
-    write_atomic(&summary_path, json.as_bytes()).map_err(io(&summary_path))?;
-    Ok(summary)
+    }
 }
 
-/// Settles the deposit of `app` ([`App::settle`]).
+/// Writes `summary.json` into the run folder `out`.
+fn write_summary(out: &Path, summary: &Summary) -> Result<(), RunError> {
+    let json = serde_json::to_string_pretty(summary).expect("the summary is plain data");
+    let path = out.join("summary.json");
+    write_atomic(&path, json.as_bytes()).map_err(|cause| RunError::Io { path, cause })
+}
+
+/// The signal that asks the runs of this process to stop where they stand (0: none). A
+/// program that wants its runs interruptible registers its handlers on it (`talus` does,
+/// for SIGINT and SIGTERM, with the `signal-hook` crate).
+pub fn interrupt_flag() -> &'static Arc<AtomicUsize> {
+    static FLAG: OnceLock<Arc<AtomicUsize>> = OnceLock::new();
+    FLAG.get_or_init(Default::default)
+}
+
+/// The signal [`interrupt_flag`] holds, 0 if none.
+fn interrupted() -> usize {
+    interrupt_flag().load(Ordering::Relaxed)
+}
+
+/// Settles the deposit of `app` ([`App::settle_or_stop`]), unless `progress` stops it.
 fn settle_deposit(
     scenario: &Scenario,
     app: &mut App,
     settle: &crate::SettleParams,
-    progress: impl FnMut(&App),
-) -> Result<SettleSummary, RunError> {
+    mut progress: impl FnMut(&App) -> ControlFlow<usize>,
+) -> Result<ControlFlow<usize, SettleSummary>, RunError> {
     let started = Instant::now();
+    let mut stop = 0;
     let settled = app
-        .settle(settle, progress)
+        .settle_or_stop(settle, |app| {
+            progress(app).map_break(|signal| stop = signal)
+        })
         .map_err(|cause| RunError::Settle {
             file: scenario.file.clone(),
             cause,
         })?;
-    Ok(SettleSummary {
-        time_s: settled.time,
-        steps: settled.steps,
-        rms_speed_m_s: settled.speed,
-        wall_s: started.elapsed().as_secs_f64(),
+    Ok(match settled {
+        ControlFlow::Break(()) => ControlFlow::Break(stop),
+        ControlFlow::Continue(settled) => ControlFlow::Continue(SettleSummary {
+            time_s: settled.time,
+            steps: settled.steps,
+            rms_speed_m_s: settled.speed,
+            wall_s: started.elapsed().as_secs_f64(),
+        }),
     })
 }
 
