@@ -255,6 +255,14 @@ fn nonsense_is_refused_with_its_key() {
             "at least one segment",
         ),
         (
+            (
+                "position = [0.0, 0.001], radius",
+                "position = [0.0, 0.001], velocity = [-1e300, 0.0], radius".into(),
+            ),
+            "grains[0].fill.grains[0].velocity",
+            "faster than 1000 m/s",
+        ),
+        (
             ("dt = 1e-4", "dt = 1e-4\ndt = 2e-4".into()),
             "dt (line 5)",
             "duplicate key `dt`, first set at line 4",

@@ -379,6 +379,9 @@ const START_OVERLAP_TOLERANCE: f64 = 1e-6;
 pub const MAX_GRAINS: usize = 10_000_000;
 const MAX_GRAINS_WHY: &str = "each grain takes about 1 kB, so that ten million fill 10 GB";
 
+/// The fastest a grain or a wall may start (m/s): the speed of sound in quartz is 6 km/s.
+const MAX_SPEED: f64 = 1e3;
+
 /// The densities a material may have (kg/m^3): from foams to beyond osmium.
 const DENSITIES: std::ops::RangeInclusive<f64> = 1.0..=1e5;
 
@@ -438,6 +441,18 @@ impl Scenario {
         } else {
             Err(self.error(key, format!("must be finite, not {v}")))
         }
+    }
+
+    /// A velocity below [`MAX_SPEED`].
+    fn speed(&self, key: &str, v: Vector) -> Result<Vector, ScenarioError> {
+        let v = self.finite(key, v)?;
+        if v.length() > MAX_SPEED {
+            return Err(self.error(
+                key,
+                format!("{v} m/s is faster than {MAX_SPEED} m/s: beyond granular flow"),
+            ));
+        }
+        Ok(v)
     }
 
     fn material(
@@ -741,7 +756,7 @@ impl Scenario {
         )?;
         let entity = app.spawn_wall(shape, material, position, IDENTITY);
         if let Some(lift) = &wall.lift {
-            let velocity = self.finite(&format!("wall[{k}].lift.velocity"), lift.velocity)?;
+            let velocity = self.speed(&format!("wall[{k}].lift.velocity"), lift.velocity)?;
             self.non_negative(&format!("wall[{k}].lift.start"), lift.start)?;
             app.world
                 .insert_one(
@@ -818,7 +833,7 @@ impl Scenario {
                     let at = format!("{key}.grains[{k}]");
                     self.positive(&format!("{at}.radius"), g.radius)?;
                     let x = self.finite(&format!("{at}.position"), g.position)?;
-                    let v = self.finite(&format!("{at}.velocity"), g.velocity)?;
+                    let v = self.speed(&format!("{at}.velocity"), g.velocity)?;
                     Ok((x, g.radius, v))
                 })
                 .collect(),

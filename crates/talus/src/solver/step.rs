@@ -111,11 +111,15 @@ fn tolerance(solver: &SolverParams, dt: f64) -> Tolerance {
 fn sub_steps(bodies: &SolverBodies, params: &Params, r_min: f64) -> u32 {
     let travel = bodies.max_speed() * params.dt / (params.solver.max_step_travel * r_min);
     if travel > 1.0 {
-        travel.ceil().min(u32::MAX as f64) as u32
+        travel.ceil().min(MAX_SUB_STEPS as f64) as u32
     } else {
         1
     }
 }
+
+/// The most sub-steps of one step: a body that would need more (a pile blown apart) takes
+/// longer strides rather than stall the run.
+const MAX_SUB_STEPS: u32 = 1 << 16;
 
 /// One Moreau–Jean (sub-)step of `h` seconds, with `cohesion_share` of the step's cohesive
 /// impulses, among grains whose smallest radius is `r_min`.
