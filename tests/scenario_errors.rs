@@ -281,6 +281,29 @@ fn nonsense_is_refused_with_its_key() {
             "did you mean `domain`?",
         ),
         (
+            random("20.0"),
+            "grains[0].fill.count (line 18)",
+            "expected usize",
+        ),
+        (
+            ("radius = 0.0003", "radius = \"big\"".into()),
+            "grains[0].fill.grains[0].radius (line 18)",
+            "expected f64",
+        ),
+        (
+            with_fill(r#"{ kind = "lattice", min = [0.0, 0.0], max = [1.0, 1.0], radius = 1e-3 }"#),
+            "grains[0].fill (line 18)",
+            "missing field `spacing`",
+        ),
+        (
+            (
+                "normal = [0.0, 1.0] }",
+                "normal = [0.0, 1.0], nromal = 1 }".into(),
+            ),
+            "wall[0].shape.nromal (line 14)",
+            "did you mean `normal`?",
+        ),
+        (
             ("kind = \"list\"", "kind = \"lits\"".into()),
             "grains[0].fill.kind (line 18)",
             "did you mean `list`?",

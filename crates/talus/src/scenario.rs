@@ -178,56 +178,98 @@ pub struct LiftSpec {
     pub start: f64,
 }
 
-/// The geometry of a wall.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+/// The geometry of a wall: a table with its `kind` and that kind's keys.
+#[derive(Clone, Debug)]
 pub enum ShapeSpec {
-    /// A plane through `point` with the grains on the side of `normal`.
-    Plane {
-        /// A point of the plane (m).
-        #[serde(deserialize_with = "vector")]
-        point: Vector,
-        /// The normal pointing towards the grains.
-        #[serde(deserialize_with = "vector")]
-        normal: Vector,
-    },
-    /// A segment (2D) from `a` to `b` (m).
-    Segment {
-        /// First end (m).
-        #[serde(deserialize_with = "vector")]
-        a: Vector,
-        /// Second end (m).
-        #[serde(deserialize_with = "vector")]
-        b: Vector,
-    },
-    /// A solid box with the grains outside.
-    Box {
-        /// Centre (m).
-        #[serde(deserialize_with = "vector")]
-        center: Vector,
-        /// Half-sizes (m).
-        #[serde(deserialize_with = "vector")]
-        half_extents: Vector,
-    },
+    /// A plane (`kind = "plane"`).
+    Plane(PlaneShape),
+    /// A segment, 2D (`kind = "segment"`).
+    Segment(SegmentShape),
+    /// A solid box with the grains outside (`kind = "box"`).
+    Box(BoxShape),
     /// The inner surface of a vertical cylinder (3D) or of a vertical channel (2D: two walls),
-    /// with the grains inside.
-    Cylinder {
-        /// Centre of the axis at mid-height (m).
-        #[serde(deserialize_with = "vector")]
-        center: Vector,
-        /// Inner radius (m).
-        radius: f64,
-        /// Height (m).
-        height: f64,
-    },
-    /// A triangle mesh (3D) or a polyline (2D).
-    Mesh {
-        /// Vertices (m).
-        #[serde(deserialize_with = "vectors")]
-        vertices: Vec<Vector>,
-        /// Triangles (3D, three vertex indices each) or segments (2D, two each).
-        indices: Vec<Vec<u32>>,
-    },
+    /// with the grains inside (`kind = "cylinder"`).
+    Cylinder(CylinderShape),
+    /// A triangle mesh (3D) or a polyline (2D) (`kind = "mesh"`).
+    Mesh(MeshShape),
+}
+
+/// A plane through `point` with the grains on the side of `normal`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneShape {
+    /// A point of the plane (m).
+    #[serde(deserialize_with = "vector")]
+    pub point: Vector,
+    /// The normal pointing towards the grains.
+    #[serde(deserialize_with = "vector")]
+    pub normal: Vector,
+}
+
+/// A segment (2D) from `a` to `b` (m).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentShape {
+    /// First end (m).
+    #[serde(deserialize_with = "vector")]
+    pub a: Vector,
+    /// Second end (m).
+    #[serde(deserialize_with = "vector")]
+    pub b: Vector,
+}
+
+/// A solid box.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxShape {
+    /// Centre (m).
+    #[serde(deserialize_with = "vector")]
+    pub center: Vector,
+    /// Half-sizes (m).
+    #[serde(deserialize_with = "vector")]
+    pub half_extents: Vector,
+}
+
+/// A vertical cylinder (3D) or channel (2D).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderShape {
+    /// Centre of the axis at mid-height (m).
+    #[serde(deserialize_with = "vector")]
+    pub center: Vector,
+    /// Inner radius (m).
+    pub radius: f64,
+    /// Height (m).
+    pub height: f64,
+}
+
+/// A triangle mesh (3D) or a polyline (2D).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshShape {
+    /// Vertices (m).
+    #[serde(deserialize_with = "vectors")]
+    pub vertices: Vec<Vector>,
+    /// Triangles (3D, three vertex indices each) or segments (2D, two each).
+    pub indices: Vec<Vec<u32>>,
+}
+
+impl<'de> Deserialize<'de> for ShapeSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        tagged(
+            d,
+            &["plane", "segment", "box", "cylinder", "mesh"],
+            |kind, keys| {
+                Ok(match kind {
+                    "plane" => ShapeSpec::Plane(serde_path_to_error::deserialize(keys)?),
+                    "segment" => ShapeSpec::Segment(serde_path_to_error::deserialize(keys)?),
+                    "box" => ShapeSpec::Box(serde_path_to_error::deserialize(keys)?),
+                    "cylinder" => ShapeSpec::Cylinder(serde_path_to_error::deserialize(keys)?),
+                    _ => ShapeSpec::Mesh(serde_path_to_error::deserialize(keys)?),
+                })
+            },
+        )
+    }
 }
 
 /// A set of grains.
@@ -244,60 +286,134 @@ pub struct GrainSet {
     pub fill: FillSpec,
 }
 
-/// How a grain set is laid out.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+/// How a grain set is laid out: a table with its `kind` and that kind's keys.
+#[derive(Clone, Debug)]
 pub enum FillSpec {
-    /// Grains listed one by one.
-    List {
-        /// The grains.
-        grains: Vec<GrainEntry>,
-    },
-    /// `count` grains at random, non-overlapping, in a box.
-    Random {
-        /// Lower corner of the box (m).
-        #[serde(deserialize_with = "vector")]
-        min: Vector,
-        /// Upper corner of the box (m).
-        #[serde(deserialize_with = "vector")]
-        max: Vector,
-        /// Number of grains.
-        count: usize,
-        /// Radii are uniform in `[radius[0], radius[1]]` (m).
-        radius: [f64; 2],
-        /// Seed of this fill. Default: the scenario's seed.
-        #[serde(default)]
-        seed: Option<u64>,
-    },
-    /// `count` grains dropped one by one into the enclosure of the conical-pile test, a
-    /// compact random deposit (see [`crate::scenes::deposit`]).
-    Deposit {
-        /// The centre of the enclosure's floor, on its axis (m).
-        #[serde(deserialize_with = "vector")]
-        base: Vector,
-        /// Width of the 2D box, or diameter of the 3D cylinder (m).
-        width: f64,
-        /// Number of grains.
-        count: usize,
-        /// Radii are uniform in `[radius[0], radius[1]]` (m).
-        radius: [f64; 2],
-        /// Seed of this fill. Default: the scenario's seed.
-        #[serde(default)]
-        seed: Option<u64>,
-    },
-    /// Grains of one radius on a square (2D) or cubic (3D) lattice filling a box.
-    Lattice {
-        /// Lower corner of the box (m).
-        #[serde(deserialize_with = "vector")]
-        min: Vector,
-        /// Upper corner of the box (m).
-        #[serde(deserialize_with = "vector")]
-        max: Vector,
-        /// Radius (m).
-        radius: f64,
-        /// Distance between neighbouring centres (m).
-        spacing: f64,
-    },
+    /// Grains listed one by one (`kind = "list"`).
+    List(ListFill),
+    /// Grains at random in a box (`kind = "random"`).
+    Random(RandomFill),
+    /// The compact deposit of the conical-pile test (`kind = "deposit"`).
+    Deposit(DepositFill),
+    /// Grains on a lattice (`kind = "lattice"`).
+    Lattice(LatticeFill),
+}
+
+/// Grains listed one by one.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListFill {
+    /// The grains.
+    pub grains: Vec<GrainEntry>,
+}
+
+/// `count` grains at random, non-overlapping, in a box.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomFill {
+    /// Lower corner of the box (m).
+    #[serde(deserialize_with = "vector")]
+    pub min: Vector,
+    /// Upper corner of the box (m).
+    #[serde(deserialize_with = "vector")]
+    pub max: Vector,
+    /// Number of grains.
+    pub count: usize,
+    /// Radii are uniform in `[radius[0], radius[1]]` (m).
+    pub radius: [f64; 2],
+    /// Seed of this fill. Default: the scenario's seed.
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+/// `count` grains dropped one by one into the enclosure of the conical-pile test, a compact
+/// random deposit (see [`crate::scenes::deposit`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepositFill {
+    /// The centre of the enclosure's floor, on its axis (m).
+    #[serde(deserialize_with = "vector")]
+    pub base: Vector,
+    /// Width of the 2D box, or diameter of the 3D cylinder (m).
+    pub width: f64,
+    /// Number of grains.
+    pub count: usize,
+    /// Radii are uniform in `[radius[0], radius[1]]` (m).
+    pub radius: [f64; 2],
+    /// Seed of this fill. Default: the scenario's seed.
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+/// Grains of one radius on a square (2D) or cubic (3D) lattice filling a box.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeFill {
+    /// Lower corner of the box (m).
+    #[serde(deserialize_with = "vector")]
+    pub min: Vector,
+    /// Upper corner of the box (m).
+    #[serde(deserialize_with = "vector")]
+    pub max: Vector,
+    /// Radius (m).
+    pub radius: f64,
+    /// Distance between neighbouring centres (m).
+    pub spacing: f64,
+}
+
+impl<'de> Deserialize<'de> for FillSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        tagged(
+            d,
+            &["list", "random", "deposit", "lattice"],
+            |kind, keys| {
+                Ok(match kind {
+                    "list" => FillSpec::List(serde_path_to_error::deserialize(keys)?),
+                    "random" => FillSpec::Random(serde_path_to_error::deserialize(keys)?),
+                    "deposit" => FillSpec::Deposit(serde_path_to_error::deserialize(keys)?),
+                    _ => FillSpec::Lattice(serde_path_to_error::deserialize(keys)?),
+                })
+            },
+        )
+    }
+}
+
+/// An error within a tagged table: the key path inside it, and what is wrong.
+type InnerError = serde_path_to_error::Error<toml::de::Error>;
+
+/// What a tagged table's error message starts with: the key path inside the table (`at
+/// `count`: ...`), which [`parse_error`] adds to the table's own path.
+const INNER_AT: &str = "at `";
+
+/// Reads a table `{ kind = "...", ... }` of one of `kinds`, its other keys read by `read`.
+/// Serde's own tagged enums buffer the table to find `kind`, and an error inside it loses
+/// its key; here the key path inside the table goes into the message.
+fn tagged<'de, D: serde::Deserializer<'de>, T>(
+    d: D,
+    kinds: &'static [&'static str],
+    read: impl FnOnce(&str, toml::Value) -> Result<T, InnerError>,
+) -> Result<T, D::Error> {
+    use serde::de::Error;
+    let mut keys = toml::Table::deserialize(d)?;
+    let kind = match keys.remove("kind") {
+        Some(toml::Value::String(kind)) => kind,
+        Some(other) => {
+            return Err(D::Error::custom(format!(
+                "{INNER_AT}kind`: invalid type: {}, expected a string",
+                other.type_str()
+            )));
+        }
+        None => return Err(D::Error::missing_field("kind")),
+    };
+    if !kinds.contains(&kind.as_str()) {
+        let known: Vec<String> = kinds.iter().map(|k| format!("`{k}`")).collect();
+        return Err(D::Error::custom(format!(
+            "{INNER_AT}kind`: unknown variant `{kind}`, expected one of {}",
+            known.join(", ")
+        )));
+    }
+    read(&kind, toml::Value::Table(keys))
+        .map_err(|e| D::Error::custom(format!("{INNER_AT}{}`: {}", e.path(), e.inner().message())))
 }
 
 /// One grain of a list.
@@ -668,7 +784,7 @@ impl Scenario {
                 self.check_walls(&app, &key, position, radius)?;
                 if let Some(other) = placed.overlapping(position, radius) {
                     let at = match set.fill {
-                        FillSpec::List { .. } => format!("{key}.fill.grains[{g}]"),
+                        FillSpec::List(_) => format!("{key}.fill.grains[{g}]"),
                         _ => format!("{key}.fill"),
                     };
                     return Err(self.error(
@@ -697,7 +813,7 @@ impl Scenario {
         use parry::shape::SharedShape;
         let key = format!("wall[{k}].shape");
         let (shape, position) = match &wall.shape {
-            ShapeSpec::Plane { point, normal } => {
+            ShapeSpec::Plane(PlaneShape { point, normal }) => {
                 let n = self.finite(&format!("{key}.normal"), *normal)?;
                 if n.length() == 0.0 {
                     return Err(self.error(format!("{key}.normal"), "must not be zero"));
@@ -707,7 +823,7 @@ impl Scenario {
                     self.finite(&format!("{key}.point"), *point)?,
                 )
             }
-            ShapeSpec::Segment { a, b } => {
+            ShapeSpec::Segment(SegmentShape { a, b }) => {
                 let (a, b) = (
                     self.finite(&format!("{key}.a"), *a)?,
                     self.finite(&format!("{key}.b"), *b)?,
@@ -717,21 +833,21 @@ impl Scenario {
                 }
                 (SharedShape::segment(a, b).into(), Vector::ZERO)
             }
-            ShapeSpec::Box {
+            ShapeSpec::Box(BoxShape {
                 center,
                 half_extents,
-            } => {
+            }) => {
                 let h = *half_extents;
                 for d in 0..DIM {
                     self.positive(&format!("{key}.half_extents"), h[d])?;
                 }
                 (cuboid(h), self.finite(&format!("{key}.center"), *center)?)
             }
-            ShapeSpec::Cylinder {
+            ShapeSpec::Cylinder(CylinderShape {
                 center,
                 radius,
                 height,
-            } => {
+            }) => {
                 self.positive(&format!("{key}.radius"), *radius)?;
                 self.positive(&format!("{key}.height"), *height)?;
                 (
@@ -742,7 +858,7 @@ impl Scenario {
                     self.finite(&format!("{key}.center"), *center)?,
                 )
             }
-            ShapeSpec::Mesh { vertices, indices } => {
+            ShapeSpec::Mesh(MeshShape { vertices, indices }) => {
                 for (v, x) in vertices.iter().enumerate() {
                     self.finite(&format!("{key}.vertices[{v}]"), *x)?;
                 }
@@ -823,10 +939,10 @@ impl Scenario {
             Ok(Region { min, max })
         };
         match fill {
-            FillSpec::List { grains } if grains.is_empty() => {
+            FillSpec::List(ListFill { grains }) if grains.is_empty() => {
                 Err(self.error(format!("{key}.grains"), "lists no grain"))
             }
-            FillSpec::List { grains } => grains
+            FillSpec::List(ListFill { grains }) => grains
                 .iter()
                 .enumerate()
                 .map(|(k, g)| {
@@ -837,13 +953,13 @@ impl Scenario {
                     Ok((x, g.radius, v))
                 })
                 .collect(),
-            FillSpec::Random {
+            FillSpec::Random(RandomFill {
                 min,
                 max,
                 count,
                 radius,
                 seed,
-            } => {
+            }) => {
                 let region = region(*min, *max)?;
                 self.radius_range(&key, radius)?;
                 self.count(&key, *count)?;
@@ -860,13 +976,13 @@ impl Scenario {
                     .map(|(x, r)| (x, r, Vector::ZERO))
                     .collect())
             }
-            FillSpec::Deposit {
+            FillSpec::Deposit(DepositFill {
                 base,
                 width,
                 count,
                 radius,
                 seed,
-            } => {
+            }) => {
                 let base = self.finite(&format!("{key}.base"), *base)?;
                 self.positive(&format!("{key}.width"), *width)?;
                 self.radius_range(&key, radius)?;
@@ -896,12 +1012,12 @@ impl Scenario {
                     .map(|(x, r)| (x, r, Vector::ZERO))
                     .collect())
             }
-            FillSpec::Lattice {
+            FillSpec::Lattice(LatticeFill {
                 min,
                 max,
                 radius,
                 spacing,
-            } => {
+            }) => {
                 let region = region(*min, *max)?;
                 self.positive(&format!("{key}.radius"), *radius)?;
                 if !(spacing.is_finite() && *spacing >= 2.0 * radius) {
@@ -1035,12 +1151,22 @@ fn parse_error(text: &str, file: &Path, path: &str, error: &toml::de::Error) -> 
     let span = error.span();
     let spelt = span.clone().and_then(|s| text.get(s)).unwrap_or("").trim();
     let mut message = error.message().trim_end().to_owned();
-    let key = if path.is_empty() || path == "." {
+    let mut key = if path.is_empty() || path == "." {
         // a syntax error: before the schema, so no path; the span is the key at fault
         spelt.trim_matches(['[', ']', '"']).to_owned()
     } else {
         path.to_owned()
     };
+    // within a tagged table ([`tagged`]): its own path comes first in the message
+    if let Some((inner, rest)) = message
+        .strip_prefix(INNER_AT)
+        .and_then(|m| m.split_once("`: "))
+    {
+        if inner != "." {
+            key = format!("{key}.{inner}");
+        }
+        message = rest.to_owned();
+    }
     let key = if key.is_empty() {
         "(document)".to_owned()
     } else {
