@@ -18,6 +18,8 @@ pub const EVOLUTION: &str = "figure-evolution.png";
 pub const FINAL: &str = "figure-final.png";
 /// The times (s) of the evolution figure's panels unless told otherwise: those of the paper.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.5, 0.75, 2.0, 4.0];
+/// [`DEFAULT_TIMES`] as `--times` takes them (and its help shows them).
+pub const DEFAULT_TIMES_ARG: &str = "0,0.5,0.75,2,4";
 /// Pixel size of a plot.
 pub const PLOT_SIZE: (u32, u32) = (960, 600);
 

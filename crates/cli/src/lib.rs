@@ -39,11 +39,14 @@ const DEFAULT_SCENARIO: (&str, &str) = (
     include_str!("../../../assets/scenarios/quick-2d-dry.toml"),
 );
 
+/// `talus --version`: the version and the commit built (`build.rs`).
+const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (", env!("TALUS_COMMIT"), ")");
+
 /// talus: dry and wet granular piles by Non-Smooth Contact Dynamics.
 ///
 /// With no command, runs the quick 2D dry pile into renders/quick-2d-dry.
 #[derive(Parser)]
-#[command(version, about)]
+#[command(name = "talus", version = VERSION, about)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -158,7 +161,7 @@ struct RenderArgs {
     /// Times (s) of the evolution figure's panels, comma-separated: the nearest snapshots are
     /// shown, and times past the run's end skipped.
     #[arg(long, value_delimiter = ',', value_parser = parse_time,
-          default_values_t = figures::DEFAULT_TIMES)]
+          default_value = figures::DEFAULT_TIMES_ARG)]
     times: Vec<f64>,
 }
 
@@ -793,6 +796,7 @@ impl From<talus3d::output::RunStatus> for RunStatus {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::CommandFactory;
 
     #[test]
     fn sizes_are_width_by_height_within_bounds() {
@@ -801,6 +805,18 @@ mod tests {
         for bad in ["1280", "x720", "12.5x10", "-3x4", "8x8", "9000x100", ""] {
             assert!(parse_size(bad).is_err(), "{bad:?} accepted");
         }
+    }
+
+    #[test]
+    fn the_default_times_are_the_papers_as_typed_and_the_version_names_talus() {
+        let cli = Cli::try_parse_from(["talus", "render", "runs/a"]).unwrap();
+        let Some(Command::Render { render, .. }) = cli.command else {
+            panic!("not the render command");
+        };
+        assert_eq!(render.options().unwrap().times, figures::DEFAULT_TIMES);
+        let version = Cli::command().render_version();
+        assert!(version.starts_with("talus 0."), "{version}");
+        assert!(version.contains(" ("), "no commit in {version}");
     }
 
     #[test]
