@@ -270,8 +270,9 @@ fn run_from(
             ..RunTotals::default()
         },
     };
+    // a new run, or one resumed from a checkpoint of its settling
     if let Some(settle) = &scenario.settle
-        && (checkpoint.is_none() || resumed_at.is_none())
+        && resumed_at.is_none()
     {
         let settled = settle_deposit(scenario, &mut app, settle, |app| {
             if app.resources.clock.step % steps_per_row == 0 {
@@ -334,13 +335,10 @@ fn run_from(
             .write(&checkpoint_path)?;
             on_output(status(&app), &snapshot::capture(&app));
         }
-        match interrupted() {
-            0 => {}
-            signal if app.resources.clock.step < total_steps => {
-                series.flush().map_err(io(&series_path))?;
-                return interrupt(&app, totals, signal);
-            }
-            _ => {}
+        let signal = interrupted();
+        if signal != 0 && app.resources.clock.step < total_steps {
+            series.flush().map_err(io(&series_path))?;
+            return interrupt(&app, totals, signal);
         }
     }
     series.flush().map_err(io(&series_path))?;

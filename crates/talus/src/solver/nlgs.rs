@@ -193,7 +193,7 @@ fn active_set(
     } else {
         1
     };
-    let (mut updates, mut sweeps, mut woken) = (0, 0, false);
+    let (mut updates, mut sweeps, mut woken) = (0, 0, true);
     while sweeps < stop.max_iter {
         let sweep = StripSweep {
             vel: Disjoint::new(&mut local.vel),
@@ -214,7 +214,10 @@ fn active_set(
         let (n, s, w) = sweep.run(stop.max_iter - sweeps, threads);
         (updates, sweeps, woken) = (updates + n, sweeps + s, w);
         drop(sweep);
-        // the sweeps are done: wake what still overlaps too much, and sweep again
+        if woken {
+            break;
+        }
+        // the sweeps have converged: wake what still overlaps too much, and sweep again
         let mut violated = false;
         for (c, flag) in contacts.iter().zip(&active) {
             if stop.violated(c, &local.vel) {
@@ -222,10 +225,11 @@ fn active_set(
                 violated = true;
             }
         }
-        if woken || !violated {
+        // out of sweeps with some left awake: not converged
+        woken = violated;
+        if !violated {
             break;
         }
-        woken = true;
     }
     local.give_back(bodies, contacts);
     SolveReport {
