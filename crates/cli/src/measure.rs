@@ -30,7 +30,7 @@ pub enum Scenario {
 /// in `series.csv`, and all of them as JSON (as in `summary.json`'s `final.observables`).
 pub struct Observed {
     /// The scalar columns, in `series.csv`'s order.
-    pub columns: [(&'static str, f64); 23],
+    pub columns: [(&'static str, f64); talus2d::measure::Observables::COLUMNS],
     /// Every observable.
     pub json: serde_json::Value,
 }

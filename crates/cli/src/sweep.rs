@@ -23,11 +23,13 @@ pub const ALIASES: &[(&str, &str)] = &[
 ];
 
 /// The `final.*` values of `sweep.csv`, after the swept keys.
-const COLUMNS: [&str; 7] = [
+const COLUMNS: [&str; 9] = [
     "angle_left_fit_deg",
     "angle_right_fit_deg",
     "angle_left_extreme_deg",
     "angle_right_extreme_deg",
+    "angle_left_flank_deg",
+    "angle_right_flank_deg",
     "height_m",
     "packing_fraction",
     "coordination",

@@ -107,6 +107,10 @@ pub struct FinalState {
     pub angle_left_extreme_deg: f64,
     /// Angle of repose right of the axis by the extreme grains (deg).
     pub angle_right_extreme_deg: f64,
+    /// Flank angle left of the axis, from the free surface's crossings (deg).
+    pub angle_left_flank_deg: f64,
+    /// Flank angle right of the axis (deg).
+    pub angle_right_flank_deg: f64,
     /// Height of the pile on the axis (m).
     pub height_m: f64,
     /// Packing fraction of the pile.
@@ -376,6 +380,8 @@ fn summary(scenario: &Scenario, app: &App, totals: &RunTotals, status: RunEnd) -
             angle_right_fit_deg: last.angle_right_fit_deg,
             angle_left_extreme_deg: last.angle_left_extreme_deg,
             angle_right_extreme_deg: last.angle_right_extreme_deg,
+            angle_left_flank_deg: last.angle_left_flank_deg,
+            angle_right_flank_deg: last.angle_right_flank_deg,
             height_m: last.height_m,
             packing_fraction: last.packing_fraction,
             coordination: last.coordination_no_rattlers,

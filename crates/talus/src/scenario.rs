@@ -475,6 +475,8 @@ expectations!(
     angle_right_fit_deg,
     angle_left_extreme_deg,
     angle_right_extreme_deg,
+    angle_left_flank_deg,
+    angle_right_flank_deg,
     height_m,
     packing_fraction,
     coordination,

@@ -16,6 +16,7 @@ mod dim;
 #[path = "dim3.rs"]
 mod dim;
 mod fabric;
+mod flank;
 mod network;
 mod observables;
 mod packing;
@@ -25,6 +26,7 @@ mod testkit;
 
 pub use dim::Matrix;
 pub use fabric::{Fabric, Fabrics, fabric, fabrics};
+pub use flank::{Flank, Flanks, flanks};
 pub use network::{Coordination, ForceStats, coordination, force_stats};
 pub use observables::{MeasureParams, Observables, observe};
 pub use packing::{bulk_packing_fraction, probe_packing_fraction};

@@ -1,10 +1,10 @@
 //! Everything the measurement system records of a pile at one time, from plain data.
 
 use super::{
-    ContactSample, DEFAULT_SECTORS, bulk_packing_fraction, coordination, fabrics, force_stats,
-    pile_geometry, pile_grains, probe_packing_fraction, repose_angles,
+    ContactSample, DEFAULT_SECTORS, Flank, bulk_packing_fraction, coordination, fabrics, flanks,
+    force_stats, pile_geometry, pile_grains, probe_packing_fraction, repose_angles,
 };
-use crate::math::{UP, Vector};
+use crate::math::{UP, Vector, radial};
 use serde::{Deserialize, Serialize};
 
 /// How the pile is measured.
@@ -38,6 +38,13 @@ impl Default for MeasureParams {
 /// The measurements of `model.md` section 7 at one time. Angles are in degrees, lengths in
 /// metres; a quantity that the pile does not define yet (no slope on a side, no contact) is
 /// NaN.
+///
+/// The angles come by three methods: `fit`, the least-squares line through the pile's
+/// surface profile `h(s)` from 20 % to 80 % of the top-to-foot distance, and `extreme`, from
+/// the top grain to the foot grain (MigFlow's two, on the force-carrying pile); `flank`, the
+/// line through the free surface's crossings of 20 % to 80 % of its height, and `steepest`,
+/// its steepest local slope (`flank.rs`: any grain, no force threshold; a standing block
+/// reads near 90 degrees where the fit sees its flat top).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Observables {
     /// Angle of repose left of the axis, by the surface fit.
@@ -48,17 +55,30 @@ pub struct Observables {
     pub angle_left_extreme_deg: f64,
     /// Angle of repose right of the axis, by the extreme grains.
     pub angle_right_extreme_deg: f64,
+    /// Flank angle left of the axis.
+    pub angle_left_flank_deg: f64,
+    /// Flank angle right of the axis.
+    pub angle_right_flank_deg: f64,
+    /// Steepest local slope of the left flank.
+    pub angle_left_steepest_deg: f64,
+    /// Steepest local slope of the right flank.
+    pub angle_right_steepest_deg: f64,
     /// 3D: mean of the sectors' fitted angles (NaN in 2D).
     pub angle_sectors_mean_deg: f64,
     /// 3D: standard deviation of the sectors' fitted angles (NaN in 2D).
     pub angle_sectors_std_deg: f64,
+    /// 3D: mean of the sectors' flank angles (NaN in 2D).
+    pub angle_sectors_flank_mean_deg: f64,
+    /// 3D: standard deviation of the sectors' flank angles (NaN in 2D).
+    pub angle_sectors_flank_std_deg: f64,
     /// Height of the free surface on the axis.
     pub height_m: f64,
-    /// Signed horizontal position of the left foot (x in 2D).
+    /// Signed horizontal position of the left foot (x in 2D), the outer edge of the left
+    /// flank's farthest grain.
     pub foot_left_m: f64,
     /// Signed horizontal position of the right foot.
     pub foot_right_m: f64,
-    /// Largest horizontal distance of a pile grain from the axis.
+    /// The farther foot's distance from the axis.
     pub runout_m: f64,
     /// Packing fraction in the probe box.
     pub packing_probe: f64,
@@ -89,16 +109,31 @@ pub struct Observables {
 }
 
 impl Observables {
+    /// The number of [`Observables::columns`].
+    pub const COLUMNS: usize = 29;
+
     /// The names and values of the scalar measurements, in a fixed order (the columns of a
     /// time series).
-    pub fn columns(&self) -> [(&'static str, f64); 23] {
+    pub fn columns(&self) -> [(&'static str, f64); Self::COLUMNS] {
         [
             ("angle_left_fit_deg", self.angle_left_fit_deg),
             ("angle_right_fit_deg", self.angle_right_fit_deg),
             ("angle_left_extreme_deg", self.angle_left_extreme_deg),
             ("angle_right_extreme_deg", self.angle_right_extreme_deg),
+            ("angle_left_flank_deg", self.angle_left_flank_deg),
+            ("angle_right_flank_deg", self.angle_right_flank_deg),
+            ("angle_left_steepest_deg", self.angle_left_steepest_deg),
+            ("angle_right_steepest_deg", self.angle_right_steepest_deg),
             ("angle_sectors_mean_deg", self.angle_sectors_mean_deg),
             ("angle_sectors_std_deg", self.angle_sectors_std_deg),
+            (
+                "angle_sectors_flank_mean_deg",
+                self.angle_sectors_flank_mean_deg,
+            ),
+            (
+                "angle_sectors_flank_std_deg",
+                self.angle_sectors_flank_std_deg,
+            ),
             ("height_m", self.height_m),
             ("foot_left_m", self.foot_left_m),
             ("foot_right_m", self.foot_right_m),
@@ -143,6 +178,7 @@ pub fn observe(
         params.axis_half_width,
         params.sectors,
     );
+    let flanks = flanks(positions, radii, d_max, params.sectors);
     let network = coordination(&pile, contacts, bridges, threshold);
     let forces = force_stats(contacts, threshold);
     let fabric = fabrics(contacts, bridges, threshold);
@@ -157,12 +193,20 @@ pub fn observe(
             Vector::splat(params.probe_half_size),
         )
     });
-    let foot = |f: Option<Vector>| f.map_or(nan, crate::math::radial);
+    let flank = |f: Option<Flank>, of: fn(&Flank) -> f64| f.as_ref().map_or(nan, of);
+    let foot = |f: Option<Flank>, out: Vector| flank(f, |f| f.foot) * radial(out);
+    let sector_flanks = flanks.sector_fit_deg.as_ref();
     Observables {
         angle_left_fit_deg: angles.as_ref().map_or(nan, |a| angle(a.left_fit_deg)),
         angle_right_fit_deg: angles.as_ref().map_or(nan, |a| angle(a.right_fit_deg)),
         angle_left_extreme_deg: angles.as_ref().map_or(nan, |a| angle(a.left_extreme_deg)),
         angle_right_extreme_deg: angles.as_ref().map_or(nan, |a| angle(a.right_extreme_deg)),
+        angle_left_flank_deg: flank(flanks.left, |f| f.fit_deg),
+        angle_right_flank_deg: flank(flanks.right, |f| f.fit_deg),
+        angle_left_steepest_deg: flank(flanks.left, |f| f.steepest_deg),
+        angle_right_steepest_deg: flank(flanks.right, |f| f.steepest_deg),
+        angle_sectors_flank_mean_deg: sector_flanks.map_or(nan, |s| s.mean),
+        angle_sectors_flank_std_deg: sector_flanks.map_or(nan, |s| s.std),
         angle_sectors_mean_deg: angles
             .as_ref()
             .and_then(|a| a.sector_fit_deg.as_ref())
@@ -172,9 +216,9 @@ pub fn observe(
             .and_then(|a| a.sector_fit_deg.as_ref())
             .map_or(nan, |s| s.std),
         height_m: geometry.as_ref().map_or(nan, |g| g.height),
-        foot_left_m: geometry.as_ref().map_or(nan, |g| foot(g.left_foot)),
-        foot_right_m: geometry.as_ref().map_or(nan, |g| foot(g.right_foot)),
-        runout_m: geometry.as_ref().map_or(nan, |g| g.runout),
+        foot_left_m: foot(flanks.left, Vector::NEG_X),
+        foot_right_m: foot(flanks.right, Vector::X),
+        runout_m: flank(flanks.left, |f| f.foot).max(flank(flanks.right, |f| f.foot)),
         packing_probe: probe,
         packing_fraction: bulk_packing_fraction(positions, radii, &pile, d_max).unwrap_or(nan),
         coordination: network.z,
@@ -188,5 +232,48 @@ pub fn observe(
         force_max_n: forces.as_ref().map_or(nan, |f| f.max),
         force_std_n: forces.as_ref().map_or(nan, |f| f.std),
         pile_grains: pile.len(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::testkit::{D_MAX, R, heap, nearest};
+
+    #[test]
+    fn the_feet_do_not_move_when_the_contact_forces_change() {
+        let positions = heap(25.0, 8.0);
+        let radii = vec![R; positions.len()];
+        let loaded = nearest(&positions);
+        // the same grains, the outermost contacts fallen under the force threshold
+        let unloaded: Vec<ContactSample> = loaded
+            .iter()
+            .map(|&c| {
+                let s = |i: u32| crate::math::radial(positions[i as usize]).abs();
+                let outer = s(c.i).max(s(c.j)) > 6.0;
+                ContactSample {
+                    normal_force: if outer { 0.0 } else { 1.0 },
+                    ..c
+                }
+            })
+            .collect();
+        let observe = |contacts: &[ContactSample]| {
+            let params = MeasureParams::default();
+            observe(&positions, &radii, contacts, &[], 0.5, D_MAX, &params)
+        };
+        let (before, after) = (observe(&loaded), observe(&unloaded));
+        assert!(
+            after.pile_grains < before.pile_grains,
+            "the pile lost its outer grains"
+        );
+        for (a, b) in [
+            (before.foot_left_m, after.foot_left_m),
+            (before.foot_right_m, after.foot_right_m),
+            (before.runout_m, after.runout_m),
+            (before.angle_left_flank_deg, after.angle_left_flank_deg),
+        ] {
+            assert!(a.is_finite() && a == b, "{a} then {b}");
+        }
+        assert!((before.runout_m - (8.0 + R)).abs() < 1e-12);
     }
 }

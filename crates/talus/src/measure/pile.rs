@@ -53,13 +53,6 @@ pub struct PileGeometry {
     pub top: Vector,
     /// The height on the axis (m): the top of the top grain, its centre height plus its radius.
     pub height: f64,
-    /// The centre of the foot grain on the side x < 0 (m): the pile grain there farthest from
-    /// the axis; `None` when the pile has no grain on that side.
-    pub left_foot: Option<Vector>,
-    /// The centre of the foot grain on the side x > 0 (m), as `left_foot`.
-    pub right_foot: Option<Vector>,
-    /// The runout (m): the largest horizontal distance of a pile grain's centre from the axis.
-    pub runout: f64,
 }
 
 /// The geometry of the pile made of `pile` (from [`pile_grains`]).
@@ -74,16 +67,9 @@ pub fn pile_geometry(
     axis_half_width: f64,
 ) -> Option<PileGeometry> {
     let top = top_grain(positions, radii, pile, axis_half_width)?;
-    let foot = |side: Side| side.foot(positions, pile).map(|i| positions[i as usize]);
     Some(PileGeometry {
         top: positions[top as usize],
         height: height(positions[top as usize]) + radii[top as usize],
-        left_foot: foot(LEFT),
-        right_foot: foot(RIGHT),
-        runout: pile
-            .iter()
-            .map(|&i| horizontal(positions[i as usize]).length())
-            .fold(0.0, f64::max),
     })
 }
 
@@ -168,11 +154,7 @@ pub fn repose_angles(
     let top = top_grain(positions, radii, pile, axis_half_width)?;
     let angle = |side: Side| side.angle(positions, radii, pile, top, d_max);
     let (left, right) = (angle(LEFT), angle(RIGHT));
-    let cos_half = (PI / sectors as f64).cos();
-    let sectors: Vec<SectorAngle> = sector_directions(sectors)
-        .into_iter()
-        .map(|dir| angle(Side { dir, cos_half }))
-        .collect();
+    let sectors: Vec<SectorAngle> = Side::sectors(sectors).map(angle).collect();
     Some(Angles {
         left_extreme_deg: left.extreme_deg,
         right_extreme_deg: right.extreme_deg,
@@ -188,24 +170,37 @@ pub fn repose_angles(
 
 /// The part of the pile whose horizontal offset lies within a half-angle of `dir`.
 #[derive(Clone, Copy)]
-struct Side {
+pub(super) struct Side {
     /// The outward horizontal unit direction.
-    dir: Vector,
+    pub dir: Vector,
     /// The cosine of the half-angle.
-    cos_half: f64,
+    pub cos_half: f64,
 }
 
-const LEFT: Side = Side {
+pub(super) const LEFT: Side = Side {
     dir: Vector::NEG_X,
     cos_half: 0.0,
 };
-const RIGHT: Side = Side {
+pub(super) const RIGHT: Side = Side {
     dir: Vector::X,
     cos_half: 0.0,
 };
 
 impl Side {
-    fn contains(&self, x: Vector) -> bool {
+    /// The sides of `sectors` equal azimuthal sectors (none in 2D).
+    pub fn sectors(sectors: usize) -> impl Iterator<Item = Side> {
+        let cos_half = (PI / sectors as f64).cos();
+        sector_directions(sectors)
+            .into_iter()
+            .map(move |dir| Side { dir, cos_half })
+    }
+
+    /// The azimuth of the outward direction (degrees from +x, counter-clockwise from above).
+    pub fn azimuth_deg(&self) -> f64 {
+        self.dir.y.atan2(self.dir.x).to_degrees()
+    }
+
+    pub fn contains(&self, x: Vector) -> bool {
         let offset = horizontal(x);
         offset.dot(self.dir) > offset.length() * self.cos_half
     }
@@ -236,7 +231,7 @@ impl Side {
         d_max: f64,
     ) -> SectorAngle {
         let mut angle = SectorAngle {
-            azimuth_deg: self.dir.y.atan2(self.dir.x).to_degrees(),
+            azimuth_deg: self.azimuth_deg(),
             extreme_deg: None,
             fit_deg: None,
             fit_line: None,
@@ -300,7 +295,7 @@ fn argmin<T: Copy>(items: impl Iterator<Item = T>, key: impl Fn(T) -> f64) -> Op
 
 /// The least-squares line `h = intercept + slope s` through `(s, h)` points; `None` for fewer
 /// than 3 points.
-fn least_squares(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+pub(super) fn least_squares(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     if points.len() < 3 {
         return None;
     }
@@ -316,7 +311,7 @@ fn least_squares(points: &[(f64, f64)]) -> Option<(f64, f64)> {
 }
 
 impl Spread {
-    fn of(values: impl Iterator<Item = f64> + Clone) -> Option<Spread> {
+    pub(super) fn of(values: impl Iterator<Item = f64> + Clone) -> Option<Spread> {
         let count = values.clone().count();
         let n = count as f64;
         let mean = values.clone().sum::<f64>() / n;
@@ -438,12 +433,6 @@ mod tests {
         let apex = R + RUN * slope.to_radians().tan();
         assert_eq!(g.top, UP * apex);
         assert!((g.height - (apex + R)).abs() < 1e-12);
-        assert!((g.runout - RUN).abs() < 1e-12);
-        for (foot, sign) in [(g.left_foot, -1.0), (g.right_foot, 1.0)] {
-            let foot = foot.unwrap();
-            assert!((horizontal(foot).length() - RUN).abs() < 1e-12 && foot.x * sign > 0.0);
-            assert!((height(foot) - R).abs() < 1e-12);
-        }
         assert_eq!(pile_geometry(&positions, &radii, &[], 1.0), None);
     }
 }
