@@ -1,5 +1,5 @@
 //! The figures of a run folder: `figure-evolution.png` (panels at chosen times),
-//! `figure-final.png` (the final pile with its fitted slopes and angles) and `plots/*.png` (the
+//! `figure-final.png` (the final pile with its flank lines and angles) and `plots/*.png` (the
 //! columns of `series.csv` against time).
 
 use std::path::{Path, PathBuf};
@@ -73,7 +73,7 @@ pub fn evolution(
     Ok(panels.len())
 }
 
-/// Writes the final pile, `last`, to `path` with its fitted slopes drawn and its left and
+/// Writes the final pile, `last`, to `path` with its flank lines drawn and its left and
 /// right angles of repose written on it, measured as the run of `scenario` measures them.
 pub fn final_pile(
     renderer: &mut Renderer,
@@ -84,51 +84,38 @@ pub fn final_pile(
     path: &Path,
 ) -> Result<()> {
     let mut frame = frames::frame(last, framing, style);
-    let (left, right) = fitted_slopes(last, scenario)?;
+    let (left, right) = flank_slopes(last, scenario)?;
     frames::draw_slopes(&mut frame, framing, left, right);
     talus_render::save_png(&renderer.render(&frame)?, path)?;
     Ok(())
 }
 
-/// The fitted slopes of a snapshot measured in the engine of its dimension.
+/// The flanks of a snapshot measured in the engine of its dimension.
 macro_rules! slopes_in {
     ($engine:ident, $scenario:expr, $snapshot:expr) => {{
         use $engine::math::to_xyz;
-        use $engine::{Vector, measure};
+        use $engine::measure;
         let params = $scenario.params()?;
         let input = $engine::snapshot::MeasureInput::new($snapshot, params.gravity.length());
-        let pile = measure::pile_grains(
-            &input.positions,
-            &input.contacts,
-            input.threshold,
-            input.d_max,
-        );
-        let angles = measure::repose_angles(
+        let flanks = measure::flanks(
             &input.positions,
             &input.radii,
-            &pile,
             input.d_max,
-            params.measure.axis_half_width,
             params.measure.sectors,
         );
-        let slope = |line: Option<[Vector; 2]>, angle: Option<f64>| {
-            Some(Slope {
-                line: line?.map(to_xyz),
-                angle_deg: angle?,
+        let slope = |flank: Option<measure::Flank>| {
+            flank.map(|f| Slope {
+                line: f.line.map(to_xyz),
+                angle_deg: f.fit_deg,
             })
         };
-        Ok(angles.map_or((None, None), |a| {
-            (
-                slope(a.left_line, a.left_fit_deg),
-                slope(a.right_line, a.right_fit_deg),
-            )
-        }))
+        Ok((slope(flanks.left), slope(flanks.right)))
     }};
 }
 
-/// The left and right slopes of the pile in `snapshot`, fitted to its free surface exactly as
-/// the run of `scenario` measured them (`angle_left_fit_deg`, `angle_right_fit_deg`).
-pub fn fitted_slopes(
+/// The left and right flanks of the pile in `snapshot`, measured exactly as the run of
+/// `scenario` measured them (`angle_left_flank_deg`, `angle_right_flank_deg`).
+pub fn flank_slopes(
     snapshot: &Snapshot,
     scenario: &Scenario,
 ) -> Result<(Option<Slope>, Option<Slope>)> {

@@ -67,7 +67,7 @@ const G: f64 = 9.81;
 const HEAP_ANGLE_DEG: f64 = 15.0;
 /// Strata across the initial deposit's height.
 const STRATA: f64 = 10.0;
-/// Width of wall outlines and of the fitted slopes (pixels).
+/// Width of wall outlines and of the flank lines (pixels).
 const WALL_PX: f64 = 2.0;
 const SLOPE_PX: f64 = 4.0;
 /// 3D camera: elevation above the horizon and vertical field of view (degrees).
@@ -391,7 +391,7 @@ fn force_width(force: f64, mean: f64, radius: f64) -> f32 {
     (0.5 * radius * (force / mean).min(4.0)) as f32
 }
 
-/// A fitted slope of the pile: its segment (m) and its angle (degrees).
+/// A flank of the pile: its fitted segment (m) and its angle (degrees).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Slope {
     /// The segment's ends.
@@ -400,7 +400,10 @@ pub struct Slope {
     pub angle_deg: f64,
 }
 
-/// Draws the fitted `left` and `right` slopes on `frame` and writes their angles on it.
+/// A flank this steep or steeper stands (a wet block or column) rather than slopes.
+const STANDING_DEG: f64 = 80.0;
+
+/// Draws the `left` and `right` flank lines on `frame` and writes their angles on it.
 pub fn draw_slopes(
     frame: &mut Frame,
     framing: &Framing,
@@ -421,9 +424,13 @@ pub fn draw_slopes(
                     width: framing.pixels(SLOPE_PX),
                     color: palette::srgb(0x1f, 0x3f, 0xbf),
                 });
-                format!("{name}: {:.1}\u{b0}", s.angle_deg)
+                if s.angle_deg >= STANDING_DEG {
+                    format!("{name}: standing ({:.0}\u{b0} flank)", s.angle_deg)
+                } else {
+                    format!("{name} flank: {:.1}\u{b0}", s.angle_deg)
+                }
             }
-            None => format!("{name}: no slope"),
+            None => format!("{name}: no flank"),
         };
         frame.labels.push(Label {
             color: palette::srgb(0x1f, 0x3f, 0xbf),

@@ -1,7 +1,7 @@
 //! `talus sweep`: a scenario run over the grid of values of some of its keys. Each point is a
 //! scenario file of its own, `DIR/point-NNN/scenario.toml`, run by a `talus run --no-render`
 //! process into its folder, a few at once; then `DIR/sweep.csv` gathers the final values and
-//! `DIR/sweep.png` plots the final fitted angles against the first key.
+//! `DIR/sweep.png` plots the final flank angles against the first key.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -372,7 +372,10 @@ fn csv_text(axes: &[Axis], grid: &[Vec<Value>], rows: &[Vec<f64>], lost: bool) -
     text
 }
 
-/// `sweep.png`: the final fitted angles (left, right, mean) against the first key, a line of
+/// The columns of [`COLUMNS`] that `sweep.png` plots: the left and right flank angles.
+const PLOTTED: [usize; 2] = [4, 5];
+
+/// `sweep.png`: the final flank angles (left, right, mean) against the first key, a line of
 /// each per combination of the other keys' values. None when the first key is not numeric.
 fn plot(
     axes: &[Axis],
@@ -398,7 +401,7 @@ fn plot(
             .collect::<Vec<_>>()
             .join(", ");
         let x = numeric(&point[0]).expect("checked numeric");
-        let entry = [x, values[0], values[1]];
+        let entry = [x, values[PLOTTED[0]], values[PLOTTED[1]]];
         match groups.iter_mut().find(|(l, _)| *l == label) {
             Some((_, points)) => points.push(entry),
             None => groups.push((label, vec![entry])),
@@ -424,7 +427,7 @@ fn plot(
     }
     talus_render::plot::line_plot(
         path,
-        "final angles of repose (surface fit)",
+        "final flank angles",
         &axes[0].name,
         "angle (deg)",
         &series,
@@ -436,6 +439,14 @@ fn plot(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_plot_shows_the_flank_angles() {
+        assert_eq!(
+            PLOTTED.map(|k| COLUMNS[k]),
+            ["angle_left_flank_deg", "angle_right_flank_deg"]
+        );
+    }
 
     #[test]
     fn set_values_are_toml_or_words_and_aliases_resolve() {

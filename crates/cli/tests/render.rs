@@ -244,9 +244,12 @@ fn the_final_figure_shows_the_angles_the_run_measured() {
     let snapshots = talus_cli::store::list(&out).unwrap();
     let last = talus_cli::store::read(&snapshots.last().unwrap().1).unwrap();
     let scenario = talus_cli::measure::Scenario::of_run(&out).unwrap();
-    let (left, right) = figures::fitted_slopes(&last, &scenario).unwrap();
+    let (left, right) = figures::flank_slopes(&last, &scenario).unwrap();
     let mut compared = 0;
-    for (slope, key) in [(left, "angle_left_fit_deg"), (right, "angle_right_fit_deg")] {
+    for (slope, key) in [
+        (left, "angle_left_flank_deg"),
+        (right, "angle_right_flank_deg"),
+    ] {
         let measured = summary["final"][key].as_f64();
         let drawn = slope.map(|s| s.angle_deg);
         match (drawn, measured) {
@@ -255,5 +258,5 @@ fn the_final_figure_shows_the_angles_the_run_measured() {
         }
         compared += usize::from(measured.is_some());
     }
-    assert!(compared > 0, "the heap has no fitted slope to compare");
+    assert!(compared > 0, "the heap has no flank to compare");
 }
