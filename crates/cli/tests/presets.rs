@@ -1,7 +1,7 @@
 //! The quick presets meet their committed `[expect]` tables, each run in full: the quick 2D
 //! dry pile forms a pile whose left and right angles agree within 3 degrees, with the packing
 //! and coordination of `model.md` section 8, and the others stay where they were committed.
-//! One test per preset, so that they run side by side. The four take about 17 minutes here, too
+//! One test per preset, so that they run side by side. The five take about 21 minutes here, too
 //! long for the default suite: `cargo test --release -p talus-cli --test presets -- --ignored`.
 
 use std::path::Path;
@@ -43,4 +43,10 @@ fn quick_3d_dry() {
 #[ignore = "minutes long: run on purpose with --ignored"]
 fn quick_3d_wet() {
     meets_its_expectations("quick-3d-wet");
+}
+
+#[test]
+#[ignore = "minutes long: run on purpose with --ignored"]
+fn quick_3d_column() {
+    meets_its_expectations("quick-3d-column");
 }
