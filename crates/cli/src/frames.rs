@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, palette};
+use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, Triangle, palette};
 use talus_snapshot::{GrainState, Snapshot};
 
 /// What the grains' colours show.
@@ -69,6 +69,8 @@ const HEAP_ANGLE_DEG: f64 = 15.0;
 const STRATA: f64 = 10.0;
 /// Width of wall outlines and of the flank lines (pixels).
 const WALL_PX: f64 = 2.0;
+/// Width of the floor's grid lines in the 3D perspective view (pixels).
+const GRID_PX: f64 = 1.0;
 const SLOPE_PX: f64 = 4.0;
 /// 3D camera: elevation above the horizon and vertical field of view (degrees).
 const ELEVATION_DEG: f64 = 25.0;
@@ -101,6 +103,69 @@ pub struct Framing {
     walls_box: [[f64; 3]; 2],
     /// Wall colour: see-through in 3D, where the enclosure stands in front of the grains.
     wall_color: [f32; 4],
+    /// The floor drawn in the 3D perspective view, so that the grains stand on something.
+    floor: Option<Floor>,
+}
+
+/// A square of floor under the pile, with a grid whose step is the scale bar's length.
+#[derive(Clone, Debug, PartialEq)]
+struct Floor {
+    centre: [f64; 3],
+    half: f64,
+    step: f64,
+}
+
+impl Floor {
+    /// Its two triangles, a light grey through which the grid shows.
+    fn triangles(&self) -> Vec<Triangle> {
+        let corner = |sx: f64, sy: f64| {
+            to_f32([
+                self.centre[0] + sx * self.half,
+                self.centre[1] + sy * self.half,
+                self.centre[2],
+            ])
+        };
+        let mut color = palette::srgb(0xc8, 0xc4, 0xbc);
+        color[3] = 0.45;
+        let [a, b, c, d] = [
+            corner(-1.0, -1.0),
+            corner(1.0, -1.0),
+            corner(1.0, 1.0),
+            corner(-1.0, 1.0),
+        ];
+        vec![
+            Triangle {
+                p: [a, b, c],
+                color,
+            },
+            Triangle {
+                p: [a, c, d],
+                color,
+            },
+        ]
+    }
+
+    /// The grid's lines, along x and y through the centre and every `step` from it.
+    fn grid(&self, width: f32) -> Vec<Segment> {
+        let lines = (self.half / self.step).floor() as i32;
+        let color = palette::srgb(0xa8, 0xa4, 0x9c);
+        let [x, y, z] = self.centre;
+        (-lines..=lines)
+            .flat_map(|k| {
+                let o = f64::from(k) * self.step;
+                [
+                    ([x + o, y - self.half, z], [x + o, y + self.half, z]),
+                    ([x - self.half, y + o, z], [x + self.half, y + o, z]),
+                ]
+            })
+            .map(|(a, b)| Segment {
+                a: to_f32(a),
+                b: to_f32(b),
+                width,
+                color,
+            })
+            .collect()
+    }
 }
 
 impl Framing {
@@ -205,6 +270,12 @@ impl Framing {
         }
         let radius =
             first.grains.iter().map(|g| g.radius).sum::<f64>() / first.grains.len().max(1) as f64;
+        let scale_bar = scale_bar(w * px / 6.0);
+        let floor = matches!(camera, Camera::Perspective { .. }).then(|| Floor {
+            centre: [centre[0], centre[1], base],
+            half: clip_reach,
+            step: f64::from(scale_bar.length),
+        });
         Framing {
             camera,
             px,
@@ -213,9 +284,10 @@ impl Framing {
             layer: height / STRATA,
             speed: (2.0 * G * 4.0 * radius).sqrt(),
             radius,
-            scale_bar: scale_bar(w * px / 6.0),
+            scale_bar,
             walls_box,
             wall_color,
+            floor,
         }
     }
 
@@ -257,6 +329,10 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
                 color: framing.wall_color,
             })
         });
+    let floor_grid = framing
+        .floor
+        .as_ref()
+        .map_or(Vec::new(), |f| f.grid(framing.pixels(GRID_PX)));
     let (w, h) = style.size;
     let size = (h as f32 / 24.0).max(12.0);
     let margin = 0.5 * size;
@@ -267,8 +343,12 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
         background: [1.0, 1.0, 1.0, 1.0],
         camera: framing.camera,
         grains,
-        segments: walls.chain(paint.links).collect(),
-        triangles: Vec::new(),
+        segments: floor_grid
+            .into_iter()
+            .chain(walls)
+            .chain(paint.links)
+            .collect(),
+        triangles: framing.floor.as_ref().map_or(Vec::new(), Floor::triangles),
         labels: vec![
             label(time, margin, margin, size),
             label(paint.legend, margin, margin + 1.3 * size, 0.7 * size),
