@@ -341,7 +341,7 @@ impl App {
             if time >= settle.max_time {
                 self.resources.settling = false;
                 return Err(SettleError {
-                    time,
+                    time: self.resources.clock.time_to_print(),
                     speed: rms_speed(self),
                 });
             }

@@ -256,7 +256,7 @@ fn run_from(
             out: out.to_owned(),
             signal,
             settling: app.resources.settling,
-            time: app.resources.clock.time,
+            time: app.resources.clock.time_to_print(),
         })
     };
     let resumed_at = checkpoint

@@ -18,6 +18,14 @@ pub struct Clock {
     pub step: u64,
 }
 
+impl Clock {
+    /// The time rounded to the nanosecond, for messages: the clock sums its steps, and
+    /// `0.0248 s` reads better than `0.024800000000000003 s`.
+    pub fn time_to_print(&self) -> f64 {
+        (self.time * 1e9).round() / 1e9
+    }
+}
+
 /// What the last step measured of itself.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepStats {
