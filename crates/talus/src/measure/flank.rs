@@ -57,11 +57,11 @@ pub struct Flank {
 /// The flanks of the pile: left and right, and per azimuthal sector in 3D.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Flanks {
-    /// The side x < 0; `None` without grains.
+    /// The side x < 0; `None` when its profile is shorter than [`MIN_FLANK_BINS`] bins.
     pub left: Option<Flank>,
     /// The side x > 0.
     pub right: Option<Flank>,
-    /// The sectors (3D; empty in 2D), `None` for a sector without a grain.
+    /// The sectors (3D; empty in 2D), `None` as for `left`.
     pub sectors: Vec<Option<Flank>>,
     /// The spread of the sectors' fitted angles; `None` when no sector has one.
     pub sector_fit_deg: Option<Spread>,
