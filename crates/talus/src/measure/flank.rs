@@ -57,7 +57,7 @@ pub struct Flank {
 /// The flanks of the pile: left and right, and per azimuthal sector in 3D.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Flanks {
-    /// The side x < 0; `None` when its profile is shorter than [`MIN_FLANK_BINS`] bins.
+    /// The side x < 0; `None` when its profile is shorter than three bins.
     pub left: Option<Flank>,
     /// The side x > 0.
     pub right: Option<Flank>,
