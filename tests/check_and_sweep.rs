@@ -1,5 +1,6 @@
-//! The `talus check` and `talus sweep` commands, run as the binary: exit statuses, messages
-//! and the files a sweep writes. The scenario is the small pile of the CLI's test fixtures.
+//! The `talus check`, `talus sweep` and `talus converge` commands, run as the binary: exit
+//! statuses, messages and the files a sweep writes. The scenario is the small pile of the
+//! CLI's test fixtures.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -85,6 +86,83 @@ fn sweep_runs_every_point_and_writes_its_table_and_plot() {
     assert!(png.starts_with(b"\x89PNG"));
     let point = std::fs::read_to_string(dir.join("swept/point-001/scenario.toml")).unwrap();
     assert!(point.contains("default_friction = 0.6"), "{point}");
+
+    // Run again with a point changed: the unchanged one is not run again.
+    let summary = dir.join("swept/point-000/summary.json");
+    let written = std::fs::metadata(&summary).unwrap().modified().unwrap();
+    let args = [
+        "sweep",
+        "pile.toml",
+        "--set",
+        "mu=0.2,0.3",
+        "--out",
+        "swept",
+    ];
+    let (ok, text) = talus(&dir, &args);
+    assert!(ok, "{text}");
+    assert!(text.contains("2 points (1 already run)"), "{text}");
+    let kept = std::fs::metadata(&summary).unwrap().modified().unwrap();
+    assert_eq!(kept, written, "the point of mu = 0.2 ran again");
+    let csv = std::fs::read_to_string(dir.join("swept/sweep.csv")).unwrap();
+    assert!(csv.lines().nth(2).unwrap().starts_with("0.3,"), "{csv}");
+}
+
+#[test]
+fn converge_runs_the_tolerances_and_steps_and_writes_the_table_and_plot() {
+    let dir = setup("cli-converge", None);
+    let text = std::fs::read_to_string(dir.join("pile.toml")).unwrap();
+    let short = text.replace("duration = 0.25", "duration = 0.1");
+    std::fs::write(dir.join("pile.toml"), short).unwrap();
+    let args = ["converge", "pile.toml", "--tol", "1e-5,1e-4", "--jobs", "2"];
+    let (ok, text) = talus(&dir, &args);
+    assert!(ok, "{text}");
+    let study = dir.join("runs/converge/pile");
+    let table = std::fs::read_to_string(study.join("converge.md")).unwrap();
+    assert!(text.contains(&table), "the table is printed: {text}");
+    // a row per tolerance and step, loosest and longest first: the scenario's dt and half of it
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| 1e-")).collect();
+    let settings: Vec<String> = rows
+        .iter()
+        .map(|r| r.split(" | ").take(2).collect::<Vec<_>>().join(" "))
+        .collect();
+    assert_eq!(
+        settings,
+        ["| 1e-4 2e-4", "| 1e-5 2e-4", "| 1e-4 1e-4", "| 1e-5 1e-4"],
+        "{table}"
+    );
+    // the loosest setting is compared with the next tighter one and with the shorter step
+    let cells: Vec<&str> = rows[0]
+        .trim_matches('|')
+        .split('|')
+        .map(str::trim)
+        .collect();
+    assert!(cells[cells.len() - 2].ends_with('%') || cells[cells.len() - 2].ends_with('✗'));
+    assert!(cells[cells.len() - 1].contains('°'), "{table}");
+    assert_eq!(
+        rows[3].matches('–').count(),
+        2,
+        "the tightest has nothing to compare with"
+    );
+    let verdicts = [
+        "Converged in the tolerance",
+        "Not converged in the tolerance",
+    ];
+    assert_eq!(
+        verdicts.iter().filter(|v| table.contains(*v)).count(),
+        1,
+        "{table}"
+    );
+    let png = std::fs::read(study.join("angle_vs_tolerance.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    let csv = std::fs::read_to_string(study.join("sweep.csv")).unwrap();
+    assert!(csv.starts_with("solver.tol,dt,"), "{csv}");
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",sweeps_per_step,max_overlap_rel,wall_s")
+    );
+    assert_eq!(csv.lines().count(), 5, "{csv}");
 }
 
 #[test]

@@ -117,7 +117,9 @@ pub fn plot(
     y_label: &str,
     series: Vec<(String, Vec<(f64, f64)>)>,
 ) -> Result<(), talus_render::RenderError> {
-    talus_render::plot::line_plot(path, title, x_label, y_label, &series, (900, 600))
+    use talus_render::plot::{PlotAxis, line_plot};
+    let (x, y) = (PlotAxis::linear(x_label), PlotAxis::linear(y_label));
+    line_plot(path, title, x, y, &series, (900, 600))
 }
 
 /// `(x, y)` points of two columns of `table`.

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use talus_render::Renderer;
+use talus_render::plot::PlotAxis;
 use talus_snapshot::Snapshot;
 
 use crate::frames::{self, FrameStyle, Framing, Slope};
@@ -180,11 +181,21 @@ pub fn plots(series: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
             name.clone_from(&title); // a lone series is named by the plot's title
         }
         let path = dir.join(format!("{key}.png"));
-        talus_render::plot::line_plot(&path, &title, "t (s)", &y_label, &series, PLOT_SIZE)?;
+        // energies and residuals span decades: a linear axis shows only their first drop
+        let y = if LOG_SCALED.contains(&key.as_str()) {
+            PlotAxis::log(&y_label)
+        } else {
+            PlotAxis::linear(&y_label)
+        };
+        let time = PlotAxis::linear("t (s)");
+        talus_render::plot::line_plot(&path, &title, time, y, &series, PLOT_SIZE)?;
         written.push(path);
     }
     Ok(written)
 }
+
+/// The series plotted on a log axis.
+const LOG_SCALED: [&str; 2] = ["kinetic_energy_j", "residual"];
 
 /// The plot a column goes to and its name there: its name without a `left`/`right` word, and
 /// that word (or the whole name when it has none).

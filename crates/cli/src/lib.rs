@@ -12,6 +12,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod converge;
 pub mod figures;
 pub mod frames;
 pub mod measure;
@@ -105,6 +106,31 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
         /// The sweep folder. Default: runs/sweep/<scenario name>.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// How a scenario's final angles, height and packing depend on the solver's tolerance and
+    /// the time step: a sweep over both (and over seeds when given), then converge.md (the
+    /// table, each setting's change to the next tighter one, the verdict) and
+    /// angle_vs_tolerance.png. Points already run in the folder are not run again.
+    Converge {
+        /// The scenario (TOML).
+        scenario: PathBuf,
+        /// The solver's tolerances (solver.displacement_tol in m where the scenario sets it,
+        /// else solver.tol). Default: the scenario's, a third and a ninth of it.
+        #[arg(long, value_delimiter = ',', value_name = "TOL,...")]
+        tol: Vec<f64>,
+        /// The time steps (s). Default: the scenario's dt and half of it.
+        #[arg(long, value_delimiter = ',', value_name = "DT,...")]
+        dt: Vec<f64>,
+        /// Seeds to run each setting with: the table gives the means and their spread.
+        /// Default: the scenario's seed alone.
+        #[arg(long, value_delimiter = ',', value_name = "SEED,...")]
+        seeds: Vec<i64>,
+        /// Runs at once. Default: the number of cores.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The study's folder. Default: runs/converge/<scenario name>.
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -335,19 +361,32 @@ pub fn main() -> Result<()> {
             jobs,
             out,
         }) => {
-            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let options = sweep::SweepOptions {
-                jobs: jobs.unwrap_or(cores),
-                out: out.unwrap_or_else(|| {
-                    Path::new("runs/sweep").join(scenario.file_stem().unwrap_or_default())
-                }),
-                exe: std::env::current_exe().context("cannot find the talus executable")?,
-            };
+            let options = sweep_options(&scenario, "runs/sweep", jobs, out)?;
             let report = sweep::sweep(&scenario, &axes, &options)?;
-            println!("{} points: {}", report.points, report.csv.display());
+            println!(
+                "{} points ({} already run): {}",
+                report.points.len(),
+                report.reused,
+                report.csv.display()
+            );
             if let Some(plot) = &report.plot {
                 println!("{}", plot.display());
             }
+            Ok(())
+        }
+        Some(Command::Converge {
+            scenario,
+            tol,
+            dt,
+            seeds,
+            jobs,
+            out,
+        }) => {
+            let study = converge::Study::of(&scenario, &read(&scenario)?, &tol, &dt, &seeds)?;
+            let options = sweep_options(&scenario, "runs/converge", jobs, out)?;
+            let report = converge::converge(&scenario, &study, &options)?;
+            print!("{}", report.text);
+            println!("{}\n{}", report.table.display(), report.plot.display());
             Ok(())
         }
         Some(Command::Render { rundir, render }) => {
@@ -391,6 +430,24 @@ pub fn main() -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// How `talus sweep` and `talus converge` run their points: `jobs` at once (default: one per
+/// core), into `out` (default: `<default_root>/<scenario name>`).
+fn sweep_options(
+    scenario: &Path,
+    default_root: &str,
+    jobs: Option<usize>,
+    out: Option<PathBuf>,
+) -> Result<sweep::SweepOptions> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    Ok(sweep::SweepOptions {
+        jobs: jobs.unwrap_or(cores),
+        out: out.unwrap_or_else(|| {
+            Path::new(default_root).join(scenario.file_stem().unwrap_or_default())
+        }),
+        exe: std::env::current_exe().context("cannot find the talus executable")?,
+    })
 }
 
 /// Builds rayon's global pool, of `threads` threads (default: one per core), with this

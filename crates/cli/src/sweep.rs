@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use talus_render::plot::PlotAxis;
 use toml::Value;
 
 use crate::Scenario;
@@ -23,7 +23,7 @@ pub const ALIASES: &[(&str, &str)] = &[
 ];
 
 /// The `final.*` values of `sweep.csv`, after the swept keys.
-const COLUMNS: [&str; 9] = [
+pub const COLUMNS: [&str; 9] = [
     "angle_left_fit_deg",
     "angle_right_fit_deg",
     "angle_left_extreme_deg",
@@ -37,6 +37,9 @@ const COLUMNS: [&str; 9] = [
 
 /// A column of `sweep.csv` after [`COLUMNS`], present when the runs report it.
 const GRAINS_LOST: &str = "grains_lost";
+
+/// The columns of `sweep.csv` after the final values: how hard each point's solve was.
+const PERF_COLUMNS: [&str; 3] = ["sweeps_per_step", "max_overlap_rel", "wall_s"];
 
 /// A swept key and its values, from `KEY=v1,v2,...`.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,11 +99,38 @@ pub struct SweepOptions {
     pub exe: PathBuf,
 }
 
+/// What a point of a sweep gave, from its `summary.json`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointResult {
+    /// The value of each swept key, in the order of the keys.
+    pub settings: Vec<Value>,
+    /// The final values of [`COLUMNS`], in that order (NaN where the run measured none).
+    pub finals: Vec<f64>,
+    /// Grains lost off the floor, when the run reports it.
+    pub grains_lost: Option<f64>,
+    /// Mean solver sweeps a step.
+    pub sweeps_per_step: f64,
+    /// Largest overlap of the run, in smallest grain radii.
+    pub max_overlap_rel: f64,
+    /// Wall-clock time of the simulation (s), settling included.
+    pub wall_s: f64,
+}
+
+impl PointResult {
+    /// The final value of `column`, one of [`COLUMNS`].
+    pub fn get(&self, column: &str) -> f64 {
+        let k = COLUMNS.iter().position(|c| *c == column);
+        self.finals[k.expect("a column of sweep.csv")]
+    }
+}
+
 /// What a sweep wrote.
 #[derive(Clone, Debug)]
 pub struct SweepReport {
-    /// Points run.
-    pub points: usize,
+    /// The points, in the order of the grid.
+    pub points: Vec<PointResult>,
+    /// Points that were not run again: their folder held the run of the same scenario.
+    pub reused: usize,
     /// `sweep.csv`.
     pub csv: PathBuf,
     /// `sweep.png`; none when the first key's values are not numbers.
@@ -110,7 +140,8 @@ pub struct SweepReport {
 /// Runs `scenario` at every point of the grid of `axes` (the first key varying slowest), at
 /// most `options.jobs` processes at once, then writes `sweep.csv` and `sweep.png`. Every point
 /// is checked before any runs: a key not in the scenario, nor an optional key of its format,
-/// is an error naming it.
+/// is an error naming it. A point whose folder holds the completed run of the same scenario
+/// text (an interrupted or extended sweep) is not run again.
 pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<SweepReport> {
     if axes.is_empty() {
         bail!("nothing to sweep: give --set KEY=v1,v2,...");
@@ -133,44 +164,77 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
     let grid = grid(axes);
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
-    let mut dirs = Vec::new();
+    let (mut dirs, mut to_run) = (Vec::new(), Vec::new());
     for (k, point) in grid.iter().enumerate() {
         let settings: Vec<_> = axes.iter().zip(point).collect();
         let text = point_text(scenario, &base, &settings)?;
         let dir = options.out.join(format!("point-{k:03}"));
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
         let file = dir.join("scenario.toml");
-        std::fs::write(&file, text).with_context(|| format!("cannot write {}", file.display()))?;
+        if !completed(&dir, &text) {
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            std::fs::write(&file, text)
+                .with_context(|| format!("cannot write {}", file.display()))?;
+            to_run.push(dir.clone());
+        }
         dirs.push(dir);
     }
-    let walls = run_points(&dirs, options)?;
+    run_points(&to_run, options)?;
 
-    let (mut rows, mut lost) = (Vec::new(), false);
-    for (dir, wall) in dirs.iter().zip(walls) {
-        let summary = dir.join("summary.json");
-        let last = read_final(&summary)?;
-        let mut values = COLUMNS
-            .iter()
-            .map(|c| number(&last, &summary, c))
-            .collect::<Result<Vec<_>>>()?;
-        // Older builds report no lost grains: the column appears when a run has it.
-        values.push(match last.get(GRAINS_LOST) {
-            Some(_) => number(&last, &summary, GRAINS_LOST)?,
-            None => f64::NAN,
-        });
-        lost |= last.get(GRAINS_LOST).is_some();
-        values.push(wall);
-        rows.push(values);
-    }
+    let points = dirs
+        .iter()
+        .zip(&grid)
+        .map(|(dir, settings)| read_point(dir, settings))
+        .collect::<Result<Vec<_>>>()?;
     let csv = options.out.join("sweep.csv");
-    std::fs::write(&csv, csv_text(axes, &grid, &rows, lost))
+    std::fs::write(&csv, csv_text(axes, &points))
         .with_context(|| format!("cannot write {}", csv.display()))?;
-    let plot = plot(axes, &grid, &rows, &options.out.join("sweep.png"))?;
+    let plot = plot(axes, &points, &options.out.join("sweep.png"))?;
     Ok(SweepReport {
-        points: grid.len(),
+        reused: dirs.len() - to_run.len(),
+        points,
         csv,
         plot,
+    })
+}
+
+/// Whether `dir` holds a completed run of the scenario `text`.
+fn completed(dir: &Path, text: &str) -> bool {
+    let same = std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text);
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    let status = serde_json::from_str::<serde_json::Value>(&summary)
+        .ok()
+        .and_then(|json| json.get("status").cloned());
+    same && status.is_some_and(|s| s == "completed")
+}
+
+/// The results of the run in `dir`, made with `settings`.
+fn read_point(dir: &Path, settings: &[Value]) -> Result<PointResult> {
+    let summary = dir.join("summary.json");
+    let last = read_final(&summary)?;
+    let finals = COLUMNS
+        .iter()
+        .map(|c| number(&last, &summary, c))
+        .collect::<Result<Vec<_>>>()?;
+    // Older builds report no lost grains: the column appears when a run has it.
+    let grains_lost = match last.get(GRAINS_LOST) {
+        Some(_) => Some(number(&last, &summary, GRAINS_LOST)?),
+        None => None,
+    };
+    let json: serde_json::Value = serde_json::from_str(&crate::read(&summary)?)
+        .with_context(|| format!("{}: not JSON", summary.display()))?;
+    let perf = json.get("perf").cloned().unwrap_or_default();
+    let perf = |name: &str| {
+        let value = perf.get(name).and_then(serde_json::Value::as_f64);
+        value.with_context(|| format!("{}: no perf.{name}", summary.display()))
+    };
+    Ok(PointResult {
+        settings: settings.to_vec(),
+        finals,
+        grains_lost,
+        sweeps_per_step: perf("mean_iterations")?,
+        max_overlap_rel: perf("max_overlap_rel")?,
+        wall_s: perf("wall_s")?,
     })
 }
 
@@ -278,8 +342,8 @@ fn coerce(old: &Value, new: &Value) -> Value {
 }
 
 /// Runs `talus run --no-render` on each `dir/scenario.toml`, at most `options.jobs` at once,
-/// each with its share of the cores; returns the wall-clock time of each (s).
-fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<Vec<f64>> {
+/// each with its share of the cores.
+fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<()> {
     let jobs = options.jobs.clamp(1, dirs.len().max(1));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = (cores / jobs).max(1).to_string();
@@ -288,7 +352,7 @@ fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<Vec<f64>> {
         "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} points (eta {eta})",
     );
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<f64>>>> = Mutex::new(dirs.iter().map(|_| None).collect());
+    let results: Mutex<Vec<Option<Result<()>>>> = Mutex::new(dirs.iter().map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
@@ -303,26 +367,23 @@ fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<Vec<f64>> {
         }
     });
     bar.finish_and_clear();
-    let mut walls = Vec::new();
     let mut failures = String::new();
     for result in results.into_inner().expect("no worker panics") {
-        match result.expect("every point ran") {
-            Ok(wall) => walls.push(wall),
-            Err(e) => writeln!(failures, "{e:#}").expect("writing to a String"),
+        if let Err(e) = result.expect("every point ran") {
+            writeln!(failures, "{e:#}").expect("writing to a String");
         }
     }
     if !failures.is_empty() {
         bail!("some points failed:\n{}", failures.trim_end());
     }
-    Ok(walls)
+    Ok(())
 }
 
 /// Runs one point, its output in `dir/log.txt`.
-fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<f64> {
+fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<()> {
     let log_path = dir.join("log.txt");
     let log = std::fs::File::create(&log_path)
         .with_context(|| format!("cannot write {}", log_path.display()))?;
-    let started = Instant::now();
     let status = Command::new(exe)
         .arg("run")
         .arg(dir.join("scenario.toml"))
@@ -338,7 +399,7 @@ fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<f64> {
         let log = std::fs::read_to_string(&log_path).unwrap_or_default();
         bail!("{}: {status}: {}", dir.display(), log.trim_end());
     }
-    Ok(started.elapsed().as_secs_f64())
+    Ok(())
 }
 
 /// A value as a CSV cell or a label: strings without quotes.
@@ -349,24 +410,24 @@ fn plain(value: &Value) -> String {
     }
 }
 
-/// `sweep.csv`: the keys, [`COLUMNS`], `grains_lost` when `lost`, `wall_s`.
-fn csv_text(axes: &[Axis], grid: &[Vec<Value>], rows: &[Vec<f64>], lost: bool) -> String {
+/// `sweep.csv`: the keys, [`COLUMNS`], `grains_lost` when a run reports it, [`PERF_COLUMNS`].
+fn csv_text(axes: &[Axis], points: &[PointResult]) -> String {
+    let lost = points.iter().any(|p| p.grains_lost.is_some());
     let mut header: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
     header.extend(COLUMNS);
     if lost {
         header.push(GRAINS_LOST);
     }
-    header.push("wall_s");
+    header.extend(PERF_COLUMNS);
     let mut text = header.join(",") + "\n";
-    for (point, values) in grid.iter().zip(rows) {
-        let mut cells: Vec<String> = point.iter().map(plain).collect();
-        let (results, wall) = values.split_at(values.len() - 1);
-        let results = if lost {
-            results
-        } else {
-            &results[..COLUMNS.len()]
-        };
-        cells.extend(results.iter().chain(wall).map(f64::to_string));
+    for point in points {
+        let mut cells: Vec<String> = point.settings.iter().map(plain).collect();
+        let mut values = point.finals.clone();
+        if lost {
+            values.push(point.grains_lost.unwrap_or(f64::NAN));
+        }
+        values.extend([point.sweeps_per_step, point.max_overlap_rel, point.wall_s]);
+        cells.extend(values.iter().map(f64::to_string));
         text += &(cells.join(",") + "\n");
     }
     text
@@ -377,12 +438,7 @@ const PLOTTED: [usize; 2] = [4, 5];
 
 /// `sweep.png`: the final flank angles (left, right, mean) against the first key, a line of
 /// each per combination of the other keys' values. None when the first key is not numeric.
-fn plot(
-    axes: &[Axis],
-    grid: &[Vec<Value>],
-    rows: &[Vec<f64>],
-    path: &Path,
-) -> Result<Option<PathBuf>> {
+fn plot(axes: &[Axis], points: &[PointResult], path: &Path) -> Result<Option<PathBuf>> {
     let numeric = |v: &Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
     if axes[0].values.iter().any(|v| numeric(v).is_none()) {
         eprintln!(
@@ -393,15 +449,15 @@ fn plot(
     }
     // (label, [(x, left, right)]): a group per combination of the other keys' values
     let mut groups: Vec<(String, Vec<[f64; 3]>)> = Vec::new();
-    for (point, values) in grid.iter().zip(rows) {
+    for point in points {
         let label = axes[1..]
             .iter()
-            .zip(&point[1..])
+            .zip(&point.settings[1..])
             .map(|(a, v)| format!("{} = {}", a.name, plain(v)))
             .collect::<Vec<_>>()
             .join(", ");
-        let x = numeric(&point[0]).expect("checked numeric");
-        let entry = [x, values[PLOTTED[0]], values[PLOTTED[1]]];
+        let x = numeric(&point.settings[0]).expect("checked numeric");
+        let entry = [x, point.finals[PLOTTED[0]], point.finals[PLOTTED[1]]];
         match groups.iter_mut().find(|(l, _)| *l == label) {
             Some((_, points)) => points.push(entry),
             None => groups.push((label, vec![entry])),
@@ -428,8 +484,8 @@ fn plot(
     talus_render::plot::line_plot(
         path,
         "final flank angles",
-        &axes[0].name,
-        "angle (deg)",
+        PlotAxis::linear(&axes[0].name),
+        PlotAxis::linear("angle (deg)"),
         &series,
         crate::figures::PLOT_SIZE,
     )?;

@@ -3,7 +3,9 @@
 use std::path::Path;
 use std::sync::LazyLock;
 
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::{RenderError, save_png};
 
@@ -30,13 +32,50 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(0x17, 0xbe, 0xcf),
 ];
 
+/// An axis of a plot: its label and whether its scale is logarithmic.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlotAxis<'a> {
+    /// The label, with the unit.
+    pub label: &'a str,
+    /// A logarithmic scale: values that are not positive are left out.
+    pub log: bool,
+}
+
+impl<'a> PlotAxis<'a> {
+    /// A linear axis.
+    pub fn linear(label: &'a str) -> Self {
+        PlotAxis { label, log: false }
+    }
+
+    /// A logarithmic axis.
+    pub fn log(label: &'a str) -> Self {
+        PlotAxis { label, log: true }
+    }
+
+    /// Whether `v` can be drawn on this axis.
+    fn shows(&self, v: f64) -> bool {
+        v.is_finite() && (!self.log || v > 0.0)
+    }
+
+    /// The span of `values` with margins: 5 % of it, or of its logarithm on a log axis.
+    fn range(&self, values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+        if self.log {
+            let r = padded(values.map(f64::log10));
+            10f64.powf(r.start)..10f64.powf(r.end)
+        } else {
+            padded(values)
+        }
+    }
+}
+
 /// Draws the named `series` of `(x, y)` points as lines with a legend and writes a PNG of
-/// `size` (width, height) pixels to `path`. Axes span the finite points (NaNs are skipped).
+/// `size` (width, height) pixels to `path`. Axes span the points they can show (NaNs, and
+/// values not positive on a log axis, are skipped).
 pub fn line_plot(
     path: &Path,
     title: &str,
-    x_label: &str,
-    y_label: &str,
+    x: PlotAxis,
+    y: PlotAxis,
     series: &[(String, Vec<(f64, f64)>)],
     size: (u32, u32),
 ) -> Result<(), RenderError> {
@@ -46,8 +85,51 @@ pub fn line_plot(
         return Err(RenderError::Plot(format!("size {w}x{h} is empty")));
     }
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];
-    draw(&mut rgb, title, x_label, y_label, series, size)
-        .map_err(|e| RenderError::Plot(e.to_string()))?;
+    let shown: Vec<(&str, Vec<(f64, f64)>)> = series
+        .iter()
+        .map(|(name, points)| {
+            let points = points.iter().copied();
+            let shown = points.filter(|&(px, py)| x.shows(px) && y.shows(py));
+            (name.as_str(), shown.collect())
+        })
+        .collect();
+    let x_range = x.range(shown.iter().flat_map(|(_, p)| p.iter().map(|p| p.0)));
+    let y_range = y.range(shown.iter().flat_map(|(_, p)| p.iter().map(|p| p.1)));
+    let labels = Labels {
+        title,
+        x: x.label,
+        y: y.label,
+        scientific: (needs_scientific(&x_range), needs_scientific(&y_range)),
+        log: (x.log, y.log),
+    };
+    let drawn = match (x.log, y.log) {
+        (false, false) => draw(&mut rgb, &labels, x_range, y_range, &shown, size),
+        (true, false) => draw(
+            &mut rgb,
+            &labels,
+            x_range.log_scale(),
+            y_range,
+            &shown,
+            size,
+        ),
+        (false, true) => draw(
+            &mut rgb,
+            &labels,
+            x_range,
+            y_range.log_scale(),
+            &shown,
+            size,
+        ),
+        (true, true) => draw(
+            &mut rgb,
+            &labels,
+            x_range.log_scale(),
+            y_range.log_scale(),
+            &shown,
+            size,
+        ),
+    };
+    drawn.map_err(|e| RenderError::Plot(e.to_string()))?;
     let rgba = image::DynamicImage::ImageRgb8(
         image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the plot"),
     )
@@ -55,66 +137,108 @@ pub fn line_plot(
     save_png(&rgba, path)
 }
 
-fn draw(
-    rgb: &mut [u8],
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-    size: (u32, u32),
-) -> Result<(), Box<dyn std::error::Error>> {
-    let finite = || {
-        series
-            .iter()
-            .flat_map(|(_, points)| points.iter().copied())
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-    };
-    let x_range = padded(finite().map(|p| p.0));
-    let y_range = padded(finite().map(|p| p.1));
-    let (x_scientific, y_scientific) = (needs_scientific(&x_range), needs_scientific(&y_range));
-    let font_px = (f64::from(size.1) / 30.0).clamp(12.0, 32.0);
+/// The texts of a plot, and whether each axis's ticks need scientific notation.
+struct Labels<'a> {
+    title: &'a str,
+    x: &'a str,
+    y: &'a str,
+    scientific: (bool, bool),
+    log: (bool, bool),
+}
 
+/// A tick's text: scientific where asked; on a log axis, only at 1, 2 and 5 times a power of
+/// ten (plotters puts a tick at every digit, whose texts run into each other).
+fn tick_text(v: f64, scientific: bool, log: bool) -> String {
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if log
+        && ![1.0, 2.0, 5.0, 10.0]
+            .iter()
+            .any(|m| (mantissa - m).abs() < 1e-6 * m)
+    {
+        String::new()
+    } else if scientific {
+        format!("{v:.1e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// A series with at most this many points is drawn with a marker at each.
+const MARKED_POINTS: usize = 12;
+
+fn draw<X, Y>(
+    rgb: &mut [u8],
+    labels: &Labels,
+    x_range: X,
+    y_range: Y,
+    series: &[(&str, Vec<(f64, f64)>)],
+    size: (u32, u32),
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let font_px = (f64::from(size.1) / 30.0).clamp(12.0, 32.0);
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     root.fill(&WHITE)?;
+    // the legend goes right of the data, in a margin as wide as its longest name
+    let longest = series.iter().map(|(name, _)| name.chars().count()).max();
+    let legend_px = longest.map_or(0.0, |n| 0.6 * font_px * n as f64 + 3.0 * font_px);
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FAMILY, 1.3 * font_px))
+        .caption(labels.title, (FAMILY, 1.3 * font_px))
         .margin(font_px)
+        .margin_right(font_px + legend_px)
         .x_label_area_size(3.0 * font_px)
         .y_label_area_size(4.5 * font_px)
         .build_cartesian_2d(x_range, y_range)?;
-    let scientific = |v: &f64| format!("{v:.1e}");
+    let x_text = |v: &f64| tick_text(*v, labels.scientific.0, labels.log.0);
+    let y_text = |v: &f64| tick_text(*v, labels.scientific.1, labels.log.1);
     let mut mesh = chart.configure_mesh();
-    mesh.x_desc(x_label)
-        .y_desc(y_label)
+    mesh.x_desc(labels.x)
+        .y_desc(labels.y)
         .label_style((FAMILY, font_px))
         .axis_desc_style((FAMILY, font_px));
     // plotters' own tick text rounds tiny or huge values (a kinetic energy of 1e-5 J) to "0.0".
-    if x_scientific {
-        mesh.x_label_formatter(&scientific);
+    if labels.scientific.0 || labels.log.0 {
+        mesh.x_label_formatter(&x_text);
     }
-    if y_scientific {
-        mesh.y_label_formatter(&scientific);
+    if labels.scientific.1 || labels.log.1 {
+        mesh.y_label_formatter(&y_text);
     }
     mesh.draw()?;
-    for (i, (name, points)) in series.iter().enumerate() {
+    for (i, (_, points)) in series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
-        chart
-            .draw_series(LineSeries::new(
-                points
-                    .iter()
-                    .copied()
-                    .filter(|(x, y)| x.is_finite() && y.is_finite()),
-                color.stroke_width(2),
-            ))?
-            .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+        chart.draw_series(LineSeries::new(
+            points.iter().copied(),
+            color.stroke_width(2),
+        ))?;
+        if points.len() <= MARKED_POINTS {
+            let marker = |&p| Circle::new(p, 4, color.filled());
+            chart.draw_series(points.iter().map(marker))?;
+        }
     }
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, font_px))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    // plotters clips its own legend to the data's area: drawn here beside it instead
+    let (right, top) = {
+        let (x_px, y_px) = chart.plotting_area().get_pixel_range();
+        (x_px.end, y_px.start)
+    };
+    let line_px = (1.5 * font_px) as i32;
+    for (i, (name, _)) in series.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let (x, y) = (
+            right + font_px as i32,
+            top + line_px * i as i32 + line_px / 2,
+        );
+        root.draw(&PathElement::new(
+            [(x, y), (x + 2 * font_px as i32, y)],
+            color.stroke_width(2),
+        ))?;
+        let style =
+            TextStyle::from((FAMILY, font_px).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+        root.draw_text(name, &style, (x + (2.5 * font_px) as i32, y))?;
+    }
     root.present()?;
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use image::{Rgba, RgbaImage};
 use talus_render::figure::{self, evolution, evolution_size};
-use talus_render::plot::line_plot;
+use talus_render::plot::{PlotAxis, line_plot};
 
 #[test]
 fn wide_panels_are_stacked_in_one_column() {
@@ -68,8 +68,36 @@ fn line_plot_writes_a_png_of_the_requested_size() {
     line_plot(
         &path,
         "Angle of repose",
-        "t (s)",
-        "angle (deg)",
+        PlotAxis::linear("t (s)"),
+        PlotAxis::linear("angle (deg)"),
+        &series,
+        (640, 400),
+    )
+    .expect("plot");
+    let img = image::open(&path).expect("read the plot back");
+    assert_eq!((img.width(), img.height()), (640, 400));
+}
+
+#[test]
+fn a_log_axis_leaves_out_the_values_it_cannot_show() {
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("log_plot.png");
+    // a kinetic energy that starts at 0 and decays over decades
+    let series = vec![(
+        "kinetic energy".to_string(),
+        (0..50)
+            .map(|i| {
+                (
+                    f64::from(i) * 0.1,
+                    1e-3 * 10f64.powi(-i / 5) - 1e-3 * f64::from(i == 0),
+                )
+            })
+            .collect(),
+    )];
+    line_plot(
+        &path,
+        "Kinetic energy",
+        PlotAxis::linear("t (s)"),
+        PlotAxis::log("kinetic energy (J)"),
         &series,
         (640, 400),
     )
