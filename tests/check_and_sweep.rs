@@ -1,6 +1,6 @@
-//! The `talus check`, `talus sweep` and `talus converge` commands, run as the binary: exit
-//! statuses, messages and the files a sweep writes. The scenario is the small pile of the
-//! CLI's test fixtures.
+//! The `talus check`, `talus sweep` and `talus converge` commands, and `talus run` into a
+//! folder that holds a run, run as the binary: exit statuses, messages and the files they
+//! write. The scenario is the small pile of the CLI's test fixtures.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -186,4 +186,42 @@ fn sweep_refuses_a_key_the_scenario_does_not_have() {
         !dir.join("swept/point-000").exists(),
         "nothing runs before every key is checked"
     );
+}
+
+#[test]
+fn run_refuses_a_folder_holding_a_run_and_replaces_it_whole_with_force() {
+    let dir = setup("cli-run-twice", None);
+    let text = std::fs::read_to_string(dir.join("pile.toml")).unwrap();
+    std::fs::write(
+        dir.join("pile.toml"),
+        text.replace("duration = 0.25", "duration = 0.06"),
+    )
+    .unwrap();
+    let run = ["run", "pile.toml", "--no-render", "--out", "out"];
+    let (ok, text) = talus(&dir, &run);
+    assert!(ok, "{text}");
+    let summary = dir.join("out/summary.json");
+    let written = std::fs::read(&summary).unwrap();
+
+    let (ok, text) = talus(&dir, &run);
+    assert!(!ok && text.contains("holds an earlier run"), "{text}");
+    assert!(text.contains("--force"), "{text}");
+    assert_eq!(
+        std::fs::read(&summary).unwrap(),
+        written,
+        "the earlier run was touched"
+    );
+
+    // a snapshot the new run will not write, and a file of the user's
+    let stale = dir.join("out/snapshots/snapshot_00099.json");
+    std::fs::copy(dir.join("out/snapshots/snapshot_00000.json"), &stale).unwrap();
+    std::fs::write(dir.join("out/notes.txt"), "mine").unwrap();
+    let (ok, text) = talus(&dir, &[&run[..], &["--force"]].concat());
+    assert!(ok, "{text}");
+    assert!(!stale.exists(), "a file of the earlier run outlived it");
+    assert!(
+        dir.join("out/notes.txt").exists(),
+        "a file that is not a run's was removed"
+    );
+    assert!(summary.is_file());
 }

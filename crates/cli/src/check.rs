@@ -82,7 +82,7 @@ pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
             bail!("{}: expect: no [expect] table to check", file.display());
         }
         let out = runs.join(file.file_stem().unwrap_or_default());
-        crate::run_data(file, &text, &out, crate::Start::New)?;
+        crate::run_data(file, &text, &out, crate::Start::Replace)?;
         let summary = out.join("summary.json");
         let last = read_final(&summary)?;
         for (name, expected, tolerance) in expectations {

@@ -22,6 +22,9 @@ pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.5, 0.75, 2.0, 4.0];
 /// [`DEFAULT_TIMES`] as `--times` takes them (and its help shows them).
 pub const DEFAULT_TIMES_ARG: &str = "0,0.5,0.75,2,4";
 /// Pixel size of a plot.
+/// The folder of the plots in a run folder.
+pub const PLOTS: &str = "plots";
+/// Size of the plots in pixels.
 pub const PLOT_SIZE: (u32, u32) = (960, 600);
 
 /// The entries of `stored` (sorted by time) nearest each of `times`, skipping the times past

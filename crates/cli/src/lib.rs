@@ -68,6 +68,10 @@ enum Command {
         /// with its scenario.toml: it ends as the run would have without the interruption.
         #[arg(long, value_name = "RUNDIR", conflicts_with = "scenario")]
         resume: Option<PathBuf>,
+        /// Replace the earlier run in the run folder, whose outputs are removed first.
+        /// Without it, a folder holding a run is refused.
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
         /// Worker threads. Default: all cores. Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -318,6 +322,7 @@ pub fn main() -> Result<()> {
             scenario,
             out,
             resume,
+            force,
             no_render,
             render,
             ..
@@ -327,7 +332,8 @@ pub fn main() -> Result<()> {
                 (_, Some(rundir)) => (rundir.join(measure::SCENARIO), rundir, Start::Resume),
                 (Some(scenario), None) => {
                     let out = out.unwrap_or_else(|| default_out(&scenario));
-                    (scenario, out, Start::New)
+                    let start = if force { Start::Replace } else { Start::New };
+                    (scenario, out, start)
                 }
                 (None, None) => unreachable!("clap asks for a scenario or --resume"),
             };
@@ -475,7 +481,8 @@ fn default_out(path: &Path) -> PathBuf {
 
 fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
     let out = out.unwrap_or_else(|| default_out(path));
-    let outputs = run_scenario(path, text, &out, options, Start::New)?;
+    // the default pile's folder is the default command's own: each run replaces it
+    let outputs = run_scenario(path, text, &out, options, Start::Replace)?;
     report(&out, &outputs);
     Ok(())
 }
@@ -483,8 +490,11 @@ fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -
 /// Whether a run starts afresh or goes on from the checkpoint of its run folder.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Start {
-    /// A new run: the run folder's earlier outputs are removed.
+    /// A new run, into a folder that holds no earlier run (it is refused otherwise, so that
+    /// no run is lost or mixed with another by mistake).
     New,
+    /// A new run in place of the folder's earlier one, whose outputs are all removed first.
+    Replace,
     /// Go on from the run folder's checkpoint, keeping the snapshots and frames up to it.
     Resume,
 }
@@ -553,14 +563,21 @@ fn simulate(
     start: Start,
 ) -> Result<Recorder> {
     let resumed_at = match start {
+        Start::New if holds_run(out) => bail!(
+            "{} holds an earlier run: give --force to replace it, --resume to go on with it, \
+             or another --out",
+            out.display()
+        ),
         Start::New => None,
+        Start::Replace => {
+            remove_run(out)?;
+            None
+        }
         // a checkpoint of the settling has no snapshot before it: the recording starts anew
         Start::Resume => scenario.checkpoint_time(out)?,
     };
     let mut recorder = match resumed_at {
         None => {
-            store::clear_snapshots(out)?;
-            clear_images(out)?;
             vtk::prepare(out)?;
             Recorder::new(out, style, renderer, scenario.clone())?
         }
@@ -591,7 +608,7 @@ fn simulate(
         ($engine:ident, $scenario:expr) => {{
             let on_output = |s: $engine::output::RunStatus, x: &Snapshot| on_output(s.into(), x);
             let s = match start {
-                Start::New => $engine::output::run($scenario, out, on_output),
+                Start::New | Start::Replace => $engine::output::run($scenario, out, on_output),
                 Start::Resume => $engine::output::resume($scenario, out, on_output),
             }?;
             (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
@@ -762,7 +779,7 @@ impl Recorder {
         };
         let series = dir.join("series.csv");
         if series.is_file() {
-            outputs.plots = figures::plots(&series, &dir.join("plots"))?;
+            outputs.plots = figures::plots(&series, &dir.join(figures::PLOTS))?;
         }
         let (Some(renderer), Some(framing), Some(last)) =
             (&mut self.renderer, &self.framing, self.stored.last())
@@ -785,6 +802,32 @@ impl Recorder {
         outputs.movie = movie::encode(dir);
         Ok(outputs)
     }
+}
+
+/// The data files of a run, beside its snapshots, VTK files and images.
+const RUN_FILES: [&str; 6] = [
+    measure::SCENARIO,
+    "series.csv",
+    "summary.json",
+    talus2d::output::CHECKPOINT,
+    measure::CSV,
+    measure::JSON,
+];
+
+/// Whether `rundir` holds a run, finished or not.
+fn holds_run(rundir: &Path) -> bool {
+    RUN_FILES[1..].iter().any(|name| rundir.join(name).exists()) || store::list(rundir).is_ok()
+}
+
+/// Removes every output of the run in `rundir`, where there is one; other files stay.
+fn remove_run(rundir: &Path) -> Result<()> {
+    RUN_FILES
+        .iter()
+        .try_for_each(|name| store::remove(&rundir.join(name)))?;
+    store::clear_snapshots(rundir)?;
+    clear_images(rundir)?;
+    store::clear_numbered(&rundir.join(figures::PLOTS), "", ".png")?;
+    vtk::prepare(rundir)
 }
 
 /// Removes the images of an earlier drawing of `rundir`, so that none outlives its data.

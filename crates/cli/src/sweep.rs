@@ -389,7 +389,7 @@ fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<()> {
         .arg(dir.join("scenario.toml"))
         .arg("--out")
         .arg(dir)
-        .args(["--no-render", "--threads", threads])
+        .args(["--no-render", "--force", "--threads", threads])
         .stdin(Stdio::null())
         .stdout(log.try_clone().context("cannot share the log")?)
         .stderr(log)

@@ -176,7 +176,7 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
         &out,
         &RenderOptions::default(),
         none,
-        Start::New,
+        Start::Replace,
     )
     .unwrap();
     assert_eq!((outputs.frames, outputs.panels), (0, 0));
