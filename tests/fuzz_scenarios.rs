@@ -1,13 +1,16 @@
 //! Mutated scenario files, thousands of them: each is refused with an error that names the
 //! file, or builds and steps; none panics, none hangs (a few steps each). The mutations are
 //! those a user makes by mistake: a value of the wrong kind or size, a line lost or doubled,
-//! a key misspelt, a file cut short.
+//! a key misspelt, a file cut short. The refused ones, given to the `talus` binary, exit with
+//! status 2 and an error line naming the file, and leave no run folder.
 
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 /// Values that fit no key, or only just.
 const HOSTILE: &[&str] = &[
@@ -179,3 +182,72 @@ macro_rules! fuzz {
 
 fuzz!(mutated_2d_scenarios_are_run_or_refused, talus2d, 2);
 fuzz!(mutated_3d_scenarios_are_run_or_refused, talus3d, 3);
+
+/// Whether `text`, of `dim` dimensions, is refused in-process.
+fn refused(text: &str, dim: usize) -> bool {
+    let file = Path::new("fuzzed.toml");
+    match dim {
+        2 => talus2d::scenario::Scenario::parse(text, file)
+            .and_then(|s| s.build().map(drop))
+            .is_err(),
+        _ => talus3d::scenario::Scenario::parse(text, file)
+            .and_then(|s| s.build().map(drop))
+            .is_err(),
+    }
+}
+
+#[test]
+fn refused_files_exit_with_status_2_naming_the_file_and_leave_no_run_folder() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-cli");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = Pcg64::seed_from_u64(7);
+    let bases = [bases(2), bases(3)];
+    let mut checked = 0;
+    for case in 0..1000 {
+        let dim = 2 + case % 2;
+        let base = bases[case % 2].choose(&mut rng).unwrap();
+        let text = mutate(base, &mut rng);
+        // a file made of the other dimension is another scenario, not a refused one
+        if !text.contains(&format!("dim = {dim}")) || !refused(&text, dim) {
+            continue;
+        }
+        let file = dir.join(format!("case-{case}.toml"));
+        std::fs::write(&file, &text).unwrap();
+        let out = dir.join(format!("out-{case}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_talus"))
+            .arg("run")
+            .arg(&file)
+            .args(["--no-render", "--out"])
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let started = Instant::now();
+        let status = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break status;
+            }
+            if started.elapsed() > Duration::from_secs(30) {
+                child.kill().unwrap();
+                panic!("case {case} ran on, refused in-process:\n{text}");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        let mut stderr = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+        assert_eq!(status.code(), Some(2), "case {case}: {stderr}\n{text}");
+        let named = format!("error: {}: ", file.display());
+        assert!(
+            stderr.lines().any(|l| l.starts_with(&named)),
+            "case {case}: {stderr}"
+        );
+        assert!(!out.exists(), "case {case} left {}", out.display());
+        checked += 1;
+        if checked == 100 {
+            return;
+        }
+    }
+    panic!("only {checked} refused cases in 1000 mutations");
+}
