@@ -216,9 +216,13 @@ fn run_refuses_a_folder_holding_a_run_and_replaces_it_whole_with_force() {
     let stale = dir.join("out/snapshots/snapshot_00099.json");
     std::fs::copy(dir.join("out/snapshots/snapshot_00000.json"), &stale).unwrap();
     std::fs::write(dir.join("out/notes.txt"), "mine").unwrap();
+    let old_plot = dir.join("out/plots/bridges.png");
+    std::fs::create_dir_all(old_plot.parent().unwrap()).unwrap();
+    std::fs::write(&old_plot, "an earlier drawing").unwrap();
     let (ok, text) = talus(&dir, &[&run[..], &["--force"]].concat());
     assert!(ok, "{text}");
     assert!(!stale.exists(), "a file of the earlier run outlived it");
+    assert!(!old_plot.exists(), "a plot of the earlier run outlived it");
     assert!(
         dir.join("out/notes.txt").exists(),
         "a file that is not a run's was removed"

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use talus_render::Renderer;
-use talus_render::plot::PlotAxis;
+use talus_render::plot::{Chart, PlotAxis};
 use talus_snapshot::Snapshot;
 
 use crate::frames::{self, FrameStyle, Framing, Slope};
@@ -137,11 +137,14 @@ pub fn flank_slopes(
 }
 
 /// Plots the columns of the time series `series` (a CSV file with a header, time first)
-/// against time, one PNG per quantity in `dir`; columns whose names differ only by a `left` or
-/// `right` word share a plot (`angle_left_fit_deg` and `angle_right_fit_deg` make
-/// `angle_fit_deg.png`). A name's last word, when a unit (`s`, `m`, `j`, `n`, `deg`, `kg`,
-/// `pa`), labels the axis. Returns the plots written.
-pub fn plots(series: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
+/// against time, one PNG per quantity in `dir`, and `overview.png`, a first look at the run
+/// ([`OVERVIEW`]); columns whose names differ only by a `left` or `right` word share a plot
+/// (`angle_left_fit_deg` and `angle_right_fit_deg` make `angle_fit_deg.png`). A name's last
+/// word, when a unit (`s`, `m`, `j`, `n`, `deg`, `kg`, `pa`), labels the axis; lengths are
+/// drawn in mm, and the overlap in smallest radii `r_min` where given. A quantity that is
+/// NaN or 0 throughout (the sectors of a 2D pile, the bridges of a dry one) is not plotted.
+/// Returns the plots written.
+pub fn plots(series: &Path, dir: &Path, r_min: Option<f64>) -> Result<Vec<PathBuf>> {
     let text = std::fs::read_to_string(series)
         .with_context(|| format!("cannot read {}", series.display()))?;
     let mut lines = text.lines();
@@ -168,37 +171,141 @@ pub fn plots(series: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
             None => groups.push((key, vec![(series_name, column)])),
         }
     }
+    let plots: Vec<Plot> = groups
+        .into_iter()
+        .map(|(key, members)| Plot::of(key, &members, &rows, time, r_min))
+        .filter(Plot::says_something)
+        .collect();
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut written = Vec::new();
-    for (key, members) in groups {
-        let mut series: Vec<(String, Vec<(f64, f64)>)> = members
-            .into_iter()
-            .map(|(name, column)| {
-                let at = |row: &Vec<f64>, c: usize| row.get(c).copied().unwrap_or(f64::NAN);
-                let points = rows.iter().map(|r| (at(r, time), at(r, column))).collect();
-                (name, points)
-            })
-            .collect();
-        let (title, y_label) = describe(&key);
-        if let [(name, _)] = &mut series[..] {
-            name.clone_from(&title); // a lone series is named by the plot's title
-        }
-        let path = dir.join(format!("{key}.png"));
-        // energies and residuals span decades: a linear axis shows only their first drop
-        let y = if LOG_SCALED.contains(&key.as_str()) {
-            PlotAxis::log(&y_label)
-        } else {
-            PlotAxis::linear(&y_label)
-        };
-        let time = PlotAxis::linear("t (s)");
-        talus_render::plot::line_plot(&path, &title, time, y, &series, PLOT_SIZE)?;
+    for plot in &plots {
+        let path = dir.join(format!("{}.png", plot.key));
+        talus_render::plot::panels(&path, &[plot.chart()], 1, PLOT_SIZE)?;
+        written.push(path);
+    }
+    let overview: Vec<Chart> = OVERVIEW
+        .iter()
+        .filter_map(|key| plots.iter().find(|p| p.key == *key))
+        .map(Plot::chart)
+        .collect();
+    if !overview.is_empty() {
+        let path = dir.join("overview.png");
+        talus_render::plot::panels(&path, &overview, 3, OVERVIEW_SIZE)?;
         written.push(path);
     }
     Ok(written)
 }
 
-/// The series plotted on a log axis.
+/// Removes the plots (`*.png`) in `dir`, where there are any.
+pub fn clear_plots(dir: &Path) -> Result<()> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(e).with_context(|| format!("cannot list {}", dir.display())),
+    };
+    for entry in entries {
+        let path = entry
+            .with_context(|| format!("cannot list {}", dir.display()))?
+            .path();
+        if path.extension().is_some_and(|e| e == "png") {
+            store::remove(&path)?;
+        }
+    }
+    Ok(())
+}
+
+/// The plots of `overview.png`, where the run has them: the angles, the height, the kinetic
+/// energy, the coordination, the solver's sweeps a step and the largest overlap.
+pub const OVERVIEW: [&str; 6] = [
+    "angle_flank_deg",
+    "height_m",
+    "kinetic_energy_j",
+    "coordination",
+    "iterations",
+    "max_overlap_m",
+];
+
+/// Size of `overview.png` in pixels.
+const OVERVIEW_SIZE: (u32, u32) = (2400, 1200);
+
+/// The series plotted on a log axis: energies and residuals span decades, of which a linear
+/// axis shows only the first drop.
 const LOG_SCALED: [&str; 2] = ["kinetic_energy_j", "residual"];
+
+/// A plot of one quantity against time.
+struct Plot {
+    /// The name of its file, its columns' names without a `left` or `right` word.
+    key: String,
+    title: String,
+    y_label: String,
+    series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+impl Plot {
+    /// The plot `key` of the columns `members` (a series name and a column of `rows` each),
+    /// against the time column `time`, in the units it is drawn in.
+    fn of(
+        key: String,
+        members: &[(String, usize)],
+        rows: &[Vec<f64>],
+        time: usize,
+        r_min: Option<f64>,
+    ) -> Plot {
+        let (mut title, mut y_label) = describe(&key);
+        let scale = match (key.as_str(), r_min) {
+            ("max_overlap_m", Some(r_min)) => {
+                y_label = "largest overlap (smallest radii)".into();
+                1.0 / r_min
+            }
+            _ if key.ends_with("_m") => {
+                y_label = y_label.replace("(m)", "(mm)");
+                1e3
+            }
+            _ => 1.0,
+        };
+        if key == "iterations" {
+            title = "Solver sweeps a step".into();
+            y_label = "sweeps".into();
+        }
+        let at = |row: &Vec<f64>, c: usize| row.get(c).copied().unwrap_or(f64::NAN);
+        let mut series: Vec<(String, Vec<(f64, f64)>)> = members
+            .iter()
+            .map(|(name, column)| {
+                let points = rows.iter().map(|r| (at(r, time), scale * at(r, *column)));
+                (name.clone(), points.collect())
+            })
+            .collect();
+        if let [(name, _)] = &mut series[..] {
+            name.clone_from(&title); // a lone series is named by the plot's title
+        }
+        Plot {
+            key,
+            title,
+            y_label,
+            series,
+        }
+    }
+
+    /// Whether some value is a number other than 0.
+    fn says_something(&self) -> bool {
+        let values = self.series.iter().flat_map(|(_, p)| p.iter().map(|p| p.1));
+        values.into_iter().any(|v| v.is_finite() && v != 0.0)
+    }
+
+    fn chart(&self) -> Chart<'_> {
+        let y = if LOG_SCALED.contains(&self.key.as_str()) {
+            PlotAxis::log(&self.y_label)
+        } else {
+            PlotAxis::linear(&self.y_label)
+        };
+        Chart {
+            title: &self.title,
+            x: PlotAxis::linear("t (s)"),
+            y,
+            series: &self.series,
+        }
+    }
+}
 
 /// The plot a column goes to and its name there: its name without a `left`/`right` word, and
 /// that word (or the whole name when it has none).
@@ -237,7 +344,11 @@ fn describe(key: &str) -> (String, String) {
         None => (key, None),
     };
     let words = stem.replace('_', " ");
-    let mut title = words.clone();
+    // "angle fit" is the fitted angle: its title names the method first
+    let mut title = match words.strip_prefix("angle ") {
+        Some(method) => format!("{method} angle"),
+        None => words.clone(),
+    };
     if let Some(first) = title.get(..1) {
         title = first.to_uppercase() + &title[1..];
     }
@@ -271,7 +382,7 @@ mod tests {
         assert_eq!(describe("contacts"), ("Contacts".into(), "contacts".into()));
         assert_eq!(
             describe("angle_fit_deg"),
-            ("Angle fit".into(), "angle fit (deg)".into())
+            ("Fit angle".into(), "angle fit (deg)".into())
         );
     }
 

@@ -779,7 +779,14 @@ impl Recorder {
         };
         let series = dir.join("series.csv");
         if series.is_file() {
-            outputs.plots = figures::plots(&series, &dir.join(figures::PLOTS))?;
+            let last = self
+                .stored
+                .last()
+                .map(|s| store::read(&s.path))
+                .transpose()?;
+            let radii = last.iter().flat_map(|s| s.grains.iter().map(|g| g.radius));
+            let r_min = radii.reduce(f64::min);
+            outputs.plots = figures::plots(&series, &dir.join(figures::PLOTS), r_min)?;
         }
         let (Some(renderer), Some(framing), Some(last)) =
             (&mut self.renderer, &self.framing, self.stored.last())
@@ -826,13 +833,14 @@ fn remove_run(rundir: &Path) -> Result<()> {
         .try_for_each(|name| store::remove(&rundir.join(name)))?;
     store::clear_snapshots(rundir)?;
     clear_images(rundir)?;
-    store::clear_numbered(&rundir.join(figures::PLOTS), "", ".png")?;
     vtk::prepare(rundir)
 }
 
-/// Removes the images of an earlier drawing of `rundir`, so that none outlives its data.
+/// Removes the images of an earlier drawing of `rundir` (frames, figures, plots, movie), so
+/// that none outlives its data.
 fn clear_images(rundir: &Path) -> Result<()> {
-    store::clear_images(rundir, &[figures::EVOLUTION, figures::FINAL, movie::FILE])
+    store::clear_images(rundir, &[figures::EVOLUTION, figures::FINAL, movie::FILE])?;
+    figures::clear_plots(&rundir.join(figures::PLOTS))
 }
 
 /// Prints where the images went.

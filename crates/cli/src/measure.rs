@@ -181,7 +181,9 @@ pub fn measure_run(rundir: &Path) -> Result<Measured> {
             writeln!(csv, "time_s,{}", names.join(",")).expect("a String takes any text");
         }
         let values: Vec<String> = observed.columns.iter().map(|c| c.1.to_string()).collect();
-        writeln!(csv, "{},{}", snapshot.time, values.join(",")).expect("a String takes any text");
+        // rounded to the nanosecond, as in series.csv
+        let time = (snapshot.time * 1e9).round() / 1e9;
+        writeln!(csv, "{time},{}", values.join(",")).expect("a String takes any text");
         last = Some((path, snapshot.time, observed.json));
     }
     let (path, time, observables) = last.expect("store::list finds at least one snapshot");

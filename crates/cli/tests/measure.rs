@@ -90,18 +90,16 @@ fn measure_finds_the_final_observables_and_the_series_of_the_run() {
             number(&summary["final"]["time_s"])
         );
 
-        // The series measured every output interval: each row is a snapshot's (the first
-        // snapshot, at time 0, has no row).
+        // The series measured every output interval: each row is a snapshot's, the first
+        // at time 0.
         let (series_header, series) = csv(&out.join("series.csv"));
         let (header, rows) = csv(&measured.csv);
         assert_eq!(header[0], "time_s");
         let first = series_header.len() - (header.len() - 1);
         assert_eq!(series_header[first..], header[1..]);
-        assert_eq!(
-            (rows.len(), measured.rows),
-            (series.len() + 1, series.len() + 1)
-        );
-        for (row, expected) in rows[1..].iter().zip(&series) {
+        assert_eq!((rows.len(), measured.rows), (series.len(), series.len()));
+        assert_eq!(series[0][0], 0.0, "{name}: no row at t = 0");
+        for (row, expected) in rows.iter().zip(&series) {
             assert!(same(row[0], expected[0]), "{name}: time");
             for (c, column) in header.iter().enumerate().skip(1) {
                 let (a, b) = (expected[first + c - 1], row[c]);

@@ -87,21 +87,38 @@ fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
         outputs.figures,
         [evolution.clone(), out.join("figure-final.png")]
     );
-    // A plot for each series.csv column but time; left and right columns share theirs.
+    // A plot for each series.csv column but time that is not NaN or 0 throughout; left and
+    // right columns share theirs.
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
-    let columns: Vec<&str> = series.lines().next().unwrap().split(',').skip(1).collect();
-    for column in &columns {
+    let columns: Vec<&str> = series.lines().next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = series
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let plot_of = |column: &str| {
         let words: Vec<&str> = column
             .split('_')
             .filter(|w| !["left", "right"].contains(w))
             .collect();
-        let plot = out.join("plots").join(format!("{}.png", words.join("_")));
-        assert!(
-            outputs.plots.contains(&plot),
-            "no {} for {column}",
-            plot.display()
-        );
+        out.join("plots").join(format!("{}.png", words.join("_")))
+    };
+    for (c, column) in columns.iter().enumerate().skip(1) {
+        if rows.iter().any(|r| r[c].is_finite() && r[c] != 0.0) {
+            let plot = plot_of(column);
+            assert!(outputs.plots.contains(&plot), "no {}", plot.display());
+        }
     }
+    // a dry 2D pile has no bridges and no sectors
+    for column in ["bridges", "angle_sectors_mean_deg"] {
+        assert!(
+            !outputs.plots.contains(&plot_of(column)),
+            "{column} plotted"
+        );
+        assert!(!plot_of(column).exists(), "{column} plotted");
+    }
+    let overview = out.join("plots/overview.png");
+    assert!(outputs.plots.contains(&overview));
     assert!(outputs.plots.len() <= columns.len());
     let energy = out.join("plots/kinetic_energy_j.png");
     assert!(outputs.plots.contains(&energy));

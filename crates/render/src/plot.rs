@@ -68,6 +68,19 @@ impl<'a> PlotAxis<'a> {
     }
 }
 
+/// A chart: a title, two axes and named series of `(x, y)` points.
+#[derive(Clone, Copy, Debug)]
+pub struct Chart<'a> {
+    /// The title above it.
+    pub title: &'a str,
+    /// The horizontal axis.
+    pub x: PlotAxis<'a>,
+    /// The vertical axis.
+    pub y: PlotAxis<'a>,
+    /// The series, each drawn as a line and named in the legend.
+    pub series: &'a [(String, Vec<(f64, f64)>)],
+}
+
 /// Draws the named `series` of `(x, y)` points as lines with a legend and writes a PNG of
 /// `size` (width, height) pixels to `path`. Axes span the points they can show (NaNs, and
 /// values not positive on a log axis, are skipped).
@@ -79,13 +92,60 @@ pub fn line_plot(
     series: &[(String, Vec<(f64, f64)>)],
     size: (u32, u32),
 ) -> Result<(), RenderError> {
+    let chart = Chart {
+        title,
+        x,
+        y,
+        series,
+    };
+    panels(path, &[chart], 1, size)
+}
+
+/// Draws `charts` as panels of a grid `columns` wide, filled row by row, into one PNG of
+/// `size` pixels at `path`.
+pub fn panels(
+    path: &Path,
+    charts: &[Chart],
+    columns: usize,
+    size: (u32, u32),
+) -> Result<(), RenderError> {
     FONT.clone().map_err(RenderError::Plot)?;
     let (w, h) = size;
-    if w == 0 || h == 0 {
-        return Err(RenderError::Plot(format!("size {w}x{h} is empty")));
+    if w == 0 || h == 0 || charts.is_empty() || columns == 0 {
+        return Err(RenderError::Plot(format!(
+            "{} charts in {columns} columns of {w}x{h} pixels: nothing to draw",
+            charts.len()
+        )));
     }
+    let rows = charts.len().div_ceil(columns);
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];
-    let shown: Vec<(&str, Vec<(f64, f64)>)> = series
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let font_px = (f64::from(h) / rows as f64 / 30.0).clamp(12.0, 32.0);
+        for (area, chart) in root.split_evenly((rows, columns)).iter().zip(charts) {
+            draw_chart(area, chart, font_px).map_err(plot_error)?;
+        }
+        root.present().map_err(plot_error)?;
+    }
+    let rgba = image::DynamicImage::ImageRgb8(
+        image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the plot"),
+    )
+    .into_rgba8();
+    save_png(&rgba, path)
+}
+
+fn plot_error(e: impl std::fmt::Display) -> RenderError {
+    RenderError::Plot(e.to_string())
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Draws `chart` into `area`, on the axes' scales.
+fn draw_chart(area: &Area, chart: &Chart, font_px: f64) -> Result<(), Box<dyn std::error::Error>> {
+    let (x, y) = (chart.x, chart.y);
+    let shown: Vec<(&str, Vec<(f64, f64)>)> = chart
+        .series
         .iter()
         .map(|(name, points)| {
             let points = points.iter().copied();
@@ -96,54 +156,36 @@ pub fn line_plot(
     let x_range = x.range(shown.iter().flat_map(|(_, p)| p.iter().map(|p| p.0)));
     let y_range = y.range(shown.iter().flat_map(|(_, p)| p.iter().map(|p| p.1)));
     let labels = Labels {
-        title,
+        title: chart.title,
         x: x.label,
         y: y.label,
         scientific: (needs_scientific(&x_range), needs_scientific(&y_range)),
         log: (x.log, y.log),
+        font_px,
     };
-    let drawn = match (x.log, y.log) {
-        (false, false) => draw(&mut rgb, &labels, x_range, y_range, &shown, size),
-        (true, false) => draw(
-            &mut rgb,
-            &labels,
-            x_range.log_scale(),
-            y_range,
-            &shown,
-            size,
-        ),
-        (false, true) => draw(
-            &mut rgb,
-            &labels,
-            x_range,
-            y_range.log_scale(),
-            &shown,
-            size,
-        ),
+    match (x.log, y.log) {
+        (false, false) => draw(area, &labels, x_range, y_range, &shown),
+        (true, false) => draw(area, &labels, x_range.log_scale(), y_range, &shown),
+        (false, true) => draw(area, &labels, x_range, y_range.log_scale(), &shown),
         (true, true) => draw(
-            &mut rgb,
+            area,
             &labels,
             x_range.log_scale(),
             y_range.log_scale(),
             &shown,
-            size,
         ),
-    };
-    drawn.map_err(|e| RenderError::Plot(e.to_string()))?;
-    let rgba = image::DynamicImage::ImageRgb8(
-        image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the plot"),
-    )
-    .into_rgba8();
-    save_png(&rgba, path)
+    }
 }
 
-/// The texts of a plot, and whether each axis's ticks need scientific notation.
+/// The texts of a chart, whether each axis's ticks need scientific notation and is
+/// logarithmic, and the font size.
 struct Labels<'a> {
     title: &'a str,
     x: &'a str,
     y: &'a str,
     scientific: (bool, bool),
     log: (bool, bool),
+    font_px: f64,
 }
 
 /// A tick's text: scientific where asked; on a log axis, only at 1, 2 and 5 times a power of
@@ -167,12 +209,11 @@ fn tick_text(v: f64, scientific: bool, log: bool) -> String {
 const MARKED_POINTS: usize = 12;
 
 fn draw<X, Y>(
-    rgb: &mut [u8],
+    area: &Area,
     labels: &Labels,
     x_range: X,
     y_range: Y,
     series: &[(&str, Vec<(f64, f64)>)],
-    size: (u32, u32),
 ) -> Result<(), Box<dyn std::error::Error>>
 where
     X: AsRangedCoord<Value = f64>,
@@ -180,13 +221,13 @@ where
     X::CoordDescType: ValueFormatter<f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
-    let font_px = (f64::from(size.1) / 30.0).clamp(12.0, 32.0);
-    let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
-    root.fill(&WHITE)?;
-    // the legend goes right of the data, in a margin as wide as its longest name
-    let longest = series.iter().map(|(name, _)| name.chars().count()).max();
+    let font_px = labels.font_px;
+    // the legend goes right of the data, in a margin as wide as its longest name; a lone
+    // series is the chart's title and needs none
+    let legend = if series.len() > 1 { series } else { &[] };
+    let longest = legend.iter().map(|(name, _)| name.chars().count()).max();
     let legend_px = longest.map_or(0.0, |n| 0.6 * font_px * n as f64 + 3.0 * font_px);
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(area)
         .caption(labels.title, (FAMILY, 1.3 * font_px))
         .margin(font_px)
         .margin_right(font_px + legend_px)
@@ -224,22 +265,23 @@ where
         let (x_px, y_px) = chart.plotting_area().get_pixel_range();
         (x_px.end, y_px.start)
     };
+    let (left, above) = area.get_base_pixel();
     let line_px = (1.5 * font_px) as i32;
-    for (i, (name, _)) in series.iter().enumerate() {
+    for (i, (name, _)) in legend.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
+        // the area draws in its own pixels: the plotting area's range is the backend's
         let (x, y) = (
-            right + font_px as i32,
-            top + line_px * i as i32 + line_px / 2,
+            right - left + font_px as i32,
+            top - above + line_px * i as i32 + line_px / 2,
         );
-        root.draw(&PathElement::new(
+        area.draw(&PathElement::new(
             [(x, y), (x + 2 * font_px as i32, y)],
             color.stroke_width(2),
         ))?;
         let style =
             TextStyle::from((FAMILY, font_px).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-        root.draw_text(name, &style, (x + (2.5 * font_px) as i32, y))?;
+        area.draw_text(name, &style, (x + (2.5 * font_px) as i32, y))?;
     }
-    root.present()?;
     Ok(())
 }
 

@@ -294,7 +294,16 @@ fn run_from(
     }
     let mut series =
         std::io::BufWriter::new(open_series(&series_path, resumed_at).map_err(io(&series_path))?);
-    on_output(status(&app), &snapshot::capture(&app));
+    let start = snapshot::capture(&app);
+    if resumed_at.is_none() {
+        // the state the experiment starts from, measured as `talus measure` measures its
+        // snapshot: the rows before the first measurement interval hold it, not zeros
+        let gravity = app.resources.params.gravity.length();
+        let measured = snapshot::MeasureInput::new(&start, gravity);
+        app.resources.observables = measured.observe(&app.resources.params.measure);
+        write_row(&mut series, &app, totals.interval_overlap).map_err(io(&series_path))?;
+    }
+    on_output(status(&app), &start);
     while app.resources.clock.step < total_steps {
         app.step();
         let stats = app.resources.stats;
@@ -302,31 +311,7 @@ fn run_from(
         totals.interval_overlap = totals.interval_overlap.max(stats.solve.max_overlap);
         let clock = app.resources.clock;
         if clock.step % steps_per_row == 0 || clock.step == total_steps {
-            let observed: Vec<String> = app
-                .resources
-                .observables
-                .columns()
-                .iter()
-                .map(|c| c.1.to_string())
-                .collect();
-            writeln!(
-                series,
-                "{},{},{},{},{},{},{},{},{},{},{}",
-                clock.time,
-                stats.kinetic_energy,
-                stats.solve.contacts,
-                stats.solve.active_contacts,
-                stats.solve.iterations,
-                stats.solve.residual,
-                u8::from(stats.solve.converged),
-                totals.interval_overlap,
-                app.resources.unconverged_steps,
-                stats.bridges,
-                observed.join(",")
-            )
-            .map_err(io(&series_path))?;
-            // a row per interval is cheap to flush, and lets a long run be watched
-            series.flush().map_err(io(&series_path))?;
+            write_row(&mut series, &app, totals.interval_overlap).map_err(io(&series_path))?;
             totals.worst_overlap = totals.worst_overlap.max(totals.interval_overlap);
             totals.interval_overlap = 0.0;
             Checkpoint::capture(
@@ -350,6 +335,35 @@ fn run_from(
     let summary = summary(scenario, &app, &totals, RunEnd::Completed);
     write_summary(out, &summary)?;
     Ok(summary)
+}
+
+/// Writes the row of `series.csv` of `app`'s present step, whose interval's largest overlap
+/// is `overlap` (m), and flushes it: a row per interval is cheap to flush, and lets a long
+/// run be watched.
+fn write_row(series: &mut impl Write, app: &App, overlap: f64) -> std::io::Result<()> {
+    let (res, stats) = (&app.resources, &app.resources.stats);
+    let observed: Vec<String> = res
+        .observables
+        .columns()
+        .iter()
+        .map(|c| c.1.to_string())
+        .collect();
+    writeln!(
+        series,
+        "{},{},{},{},{},{},{},{},{},{},{}",
+        res.clock.time_to_print(),
+        stats.kinetic_energy,
+        stats.solve.contacts,
+        stats.solve.active_contacts,
+        stats.solve.iterations,
+        stats.solve.residual,
+        u8::from(stats.solve.converged),
+        overlap,
+        res.unconverged_steps,
+        stats.bridges,
+        observed.join(",")
+    )?;
+    series.flush()
 }
 
 /// How a run ended, as `summary.json` says.
@@ -470,7 +484,8 @@ fn open_series(path: &Path, resumed_at: Option<f64>) -> std::io::Result<std::fs:
         let old = std::fs::read_to_string(path)?;
         for row in old.lines().skip(1) {
             let time = row.split(',').next().and_then(|t| t.parse::<f64>().ok());
-            if time.is_some_and(|t| t <= at) {
+            // the rows' times are rounded to the nanosecond (`Clock::time_to_print`)
+            if time.is_some_and(|t| t <= at + 1e-9) {
                 text.push_str(row);
                 text.push('\n');
             }

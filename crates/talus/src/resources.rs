@@ -19,8 +19,8 @@ pub struct Clock {
 }
 
 impl Clock {
-    /// The time rounded to the nanosecond, for messages: the clock sums its steps, and
-    /// `0.0248 s` reads better than `0.024800000000000003 s`.
+    /// The time rounded to the nanosecond, for messages and the rows of `series.csv`: the
+    /// clock sums its steps, and `0.0248 s` reads better than `0.024800000000000003 s`.
     pub fn time_to_print(&self) -> f64 {
         (self.time * 1e9).round() / 1e9
     }
