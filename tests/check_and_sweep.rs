@@ -213,8 +213,8 @@ fn run_refuses_a_folder_holding_a_run_and_replaces_it_whole_with_force() {
     );
 
     // a snapshot the new run will not write, and a file of the user's
-    let stale = dir.join("out/snapshots/snapshot_00099.json");
-    std::fs::copy(dir.join("out/snapshots/snapshot_00000.json"), &stale).unwrap();
+    let stale = dir.join("out/snapshots/snapshot_00099.bin");
+    std::fs::copy(dir.join("out/snapshots/snapshot_00000.bin"), &stale).unwrap();
     std::fs::write(dir.join("out/notes.txt"), "mine").unwrap();
     let old_plot = dir.join("out/plots/bridges.png");
     std::fs::create_dir_all(old_plot.parent().unwrap()).unwrap();

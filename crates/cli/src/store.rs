@@ -1,8 +1,11 @@
 //! The files of a run folder that frames are made from and written to:
-//! `snapshots/snapshot_NNNNN.json` (compact JSON, one per output interval) and
-//! `frames/frame_NNNNN.png`, numbered alike.
+//! `snapshots/snapshot_NNNNN.bin` (one per output interval: the snapshot in postcard's binary
+//! form, zlib-compressed, after a magic line) and `frames/frame_NNNNN.png`, numbered alike.
+//! The JSON snapshots of older runs (`snapshot_NNNNN.json`) are read as well.
 
 use std::path::{Path, PathBuf};
+
+use std::io::{Read, Write};
 
 use anyhow::{Context, Result, bail};
 use talus_snapshot::Snapshot;
@@ -23,11 +26,16 @@ pub struct Stored {
     pub time: f64,
 }
 
+/// The first bytes of a snapshot file: what it is, and the version of its encoding.
+const MAGIC: &[u8] = b"talus snapshot 1\n";
+/// The suffix of a snapshot file, and that of the JSON ones of older runs.
+const SUFFIXES: [&str; 2] = [".bin", ".json"];
+
 /// The path of snapshot `index` in `rundir`.
 pub fn snapshot_path(rundir: &Path, index: u32) -> PathBuf {
     rundir
         .join(SNAPSHOTS)
-        .join(format!("snapshot_{index:05}.json"))
+        .join(format!("snapshot_{index:05}{}", SUFFIXES[0]))
 }
 
 /// The path of frame `index` in `rundir`.
@@ -38,9 +46,29 @@ pub fn frame_path(rundir: &Path, index: u32) -> PathBuf {
 /// Writes `snapshot` as snapshot `index` of `rundir`, through a temporary file and a rename.
 pub fn write(rundir: &Path, index: u32, snapshot: &Snapshot) -> Result<PathBuf> {
     let path = snapshot_path(rundir, index);
-    let json = serde_json::to_vec(snapshot).context("cannot encode a snapshot")?;
-    write_atomic(&path, &json)?;
+    write_atomic(&path, &encode(snapshot)?)?;
     Ok(path)
+}
+
+/// `snapshot` as the bytes of a snapshot file: exact (every float as it is).
+pub fn encode(snapshot: &Snapshot) -> Result<Vec<u8>> {
+    let plain = postcard::to_stdvec(snapshot).context("cannot encode a snapshot")?;
+    let mut zlib = flate2::write::ZlibEncoder::new(MAGIC.to_vec(), flate2::Compression::new(6));
+    zlib.write_all(&plain)
+        .context("cannot compress a snapshot")?;
+    zlib.finish().context("cannot compress a snapshot")
+}
+
+/// The snapshot of the bytes of a snapshot file.
+fn decode(bytes: &[u8]) -> Result<Snapshot> {
+    let compressed = bytes
+        .strip_prefix(MAGIC)
+        .context("not a talus snapshot (no `talus snapshot 1` line)")?;
+    let mut plain = Vec::new();
+    flate2::read::ZlibDecoder::new(compressed)
+        .read_to_end(&mut plain)
+        .context("a damaged snapshot")?;
+    postcard::from_bytes(&plain).context("a damaged snapshot")
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename, naming the file on failure.
@@ -49,11 +77,15 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Reads a snapshot file.
+/// Reads a snapshot file, binary or (from an older run) JSON.
 pub fn read(path: &Path) -> Result<Snapshot> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_slice(&bytes)
-        .with_context(|| format!("{}: not a talus snapshot", path.display()))
+    if path.extension().is_some_and(|e| e == "json") {
+        serde_json::from_slice(&bytes).map_err(anyhow::Error::from)
+    } else {
+        decode(&bytes)
+    }
+    .with_context(|| format!("{}: not a talus snapshot", path.display()))
 }
 
 /// The snapshots of `rundir` with their numbers, in order.
@@ -62,10 +94,13 @@ pub fn list(rundir: &Path) -> Result<Vec<(u32, PathBuf)>> {
         bail!("{}: no such run folder", rundir.display());
     }
     let dir = rundir.join(SNAPSHOTS);
-    let mut found = numbered(&dir, "snapshot_", ".json")?;
+    let mut found = Vec::new();
+    for suffix in SUFFIXES {
+        found.extend(numbered(&dir, "snapshot_", suffix)?);
+    }
     if found.is_empty() {
         bail!(
-            "{}: no snapshots (snapshot_NNNNN.json); `talus run` writes them",
+            "{}: no snapshots (snapshot_NNNNN.bin); `talus run` writes them",
             dir.display()
         );
     }
@@ -76,7 +111,10 @@ pub fn list(rundir: &Path) -> Result<Vec<(u32, PathBuf)>> {
 /// Removes the snapshots of an earlier run in `rundir`, so that a new run never mixes with
 /// them.
 pub fn clear_snapshots(rundir: &Path) -> Result<()> {
-    clear_numbered(&rundir.join(SNAPSHOTS), "snapshot_", ".json")
+    let dir = rundir.join(SNAPSHOTS);
+    SUFFIXES
+        .iter()
+        .try_for_each(|suffix| clear_numbered(&dir, "snapshot_", suffix))
 }
 
 /// Removes the frames in `rundir` and the files `names`, where they exist.
@@ -120,4 +158,72 @@ fn numbered(dir: &Path, prefix: &str, suffix: &str) -> Result<Vec<(u32, PathBuf)
         }
     }
     Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use talus_snapshot::{ContactState, GrainState, WallState};
+
+    fn snapshot() -> Snapshot {
+        let grain = |id: u32, x: f64| GrainState {
+            id,
+            position: [x, 1.0 / 3.0, 0.0],
+            velocity: [1e-300, -2.5, 0.0],
+            angular_velocity: [0.0, 0.0, f64::MIN_POSITIVE],
+            radius: 1.5e-4,
+            mass: 2e-8,
+            origin: [x, 0.1, 0.0],
+            wet: id % 2 == 0,
+        };
+        Snapshot {
+            dim: 2,
+            time: 0.060000000000000005,
+            step: 600,
+            grains: vec![grain(0, 0.1), grain(7, -0.2)],
+            walls: vec![WallState {
+                id: 9,
+                velocity: [0.0, 0.01, 0.0],
+                outline: vec![[[0.0; 3], [1.0, 0.0, 0.0]]],
+            }],
+            contacts: vec![ContactState {
+                i: 0,
+                j: 7,
+                wall: false,
+                point: [0.0, 0.3, 0.0],
+                normal: [0.6, 0.8, 0.0],
+                normal_force: 1.234e-5,
+            }],
+            bridges: vec![[0, 7]],
+        }
+    }
+
+    #[test]
+    fn a_snapshot_reads_back_exactly_in_binary_and_from_older_json() {
+        let dir = std::env::temp_dir().join(format!("talus-store-{}", std::process::id()));
+        let original = snapshot();
+        std::fs::create_dir_all(dir.join(SNAPSHOTS)).unwrap();
+        let binary = write(&dir, 3, &original).unwrap();
+        assert_eq!(binary, dir.join("snapshots/snapshot_00003.bin"));
+        assert_eq!(read(&binary).unwrap(), original);
+        let json = dir.join("snapshots/snapshot_00004.json");
+        std::fs::write(&json, serde_json::to_vec(&original).unwrap()).unwrap();
+        assert_eq!(read(&json).unwrap(), original);
+        let indices: Vec<u32> = list(&dir).unwrap().iter().map(|s| s.0).collect();
+        assert_eq!(indices, [3, 4]);
+
+        let bytes = encode(&original).unwrap();
+        std::fs::write(&binary, &bytes[..bytes.len() - 4]).unwrap();
+        let cut = format!("{:#}", read(&binary).unwrap_err());
+        assert!(
+            cut.contains("snapshot_00003.bin") && cut.contains("damaged"),
+            "{cut}"
+        );
+        std::fs::write(&binary, b"{}").unwrap();
+        let foreign = format!("{:#}", read(&binary).unwrap_err());
+        assert!(foreign.contains("not a talus snapshot"), "{foreign}");
+        clear_snapshots(&dir).unwrap();
+        assert!(list(&dir).is_err(), "binary and JSON snapshots are cleared");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

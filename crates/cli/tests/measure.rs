@@ -142,10 +142,10 @@ fn measure_names_what_is_missing_or_broken() {
     assert!(missing.contains("scenario.toml"), "{missing}");
     std::fs::write(&scenario, HEAP_2D).unwrap();
 
-    let snapshot = out.join("snapshots/snapshot_00001.json");
+    let snapshot = out.join("snapshots/snapshot_00001.bin");
     std::fs::write(&snapshot, "{ \"dim\": 2 }").unwrap();
     let broken = message(&out);
-    assert!(broken.contains("snapshot_00001.json"), "{broken}");
+    assert!(broken.contains("snapshot_00001.bin"), "{broken}");
     assert!(
         !out.join(CSV).exists(),
         "nothing is written from a broken folder"

@@ -45,7 +45,7 @@ fn dimensions(path: &Path) -> (u32, u32) {
 /// Asserts that `dir/frames` holds `count` frames of `size`, numbered as the snapshots.
 fn assert_frames(dir: &Path, count: usize, size: (u32, u32)) {
     let frames = numbered(&dir.join("frames"), "frame_", ".png");
-    let snapshots = numbered(&dir.join("snapshots"), "snapshot_", ".json");
+    let snapshots = numbered(&dir.join("snapshots"), "snapshot_", ".bin");
     assert_eq!(frames.len(), count, "frames");
     assert_eq!(snapshots.len(), count, "snapshots");
     for (k, frame) in frames.iter().enumerate() {
@@ -200,7 +200,7 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     assert!(outputs.figures.is_empty() && outputs.movie.is_none());
     assert!(!outputs.plots.is_empty());
     assert_eq!(
-        numbered(&out.join("snapshots"), "snapshot_", ".json").len(),
+        numbered(&out.join("snapshots"), "snapshot_", ".bin").len(),
         6
     );
     assert!(numbered(&out.join("frames"), "frame_", ".png").is_empty());
