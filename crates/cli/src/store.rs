@@ -174,7 +174,7 @@ mod tests {
             radius: 1.5e-4,
             mass: 2e-8,
             origin: [x, 0.1, 0.0],
-            wet: id % 2 == 0,
+            wet: id.is_multiple_of(2),
         };
         Snapshot {
             dim: 2,
