@@ -21,7 +21,6 @@ pub const FINAL: &str = "figure-final.png";
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.5, 0.75, 2.0, 4.0];
 /// [`DEFAULT_TIMES`] as `--times` takes them (and its help shows them).
 pub const DEFAULT_TIMES_ARG: &str = "0,0.5,0.75,2,4";
-/// Pixel size of a plot.
 /// The folder of the plots in a run folder.
 pub const PLOTS: &str = "plots";
 /// Size of the plots in pixels.
@@ -36,16 +35,23 @@ pub fn nearest(stored: &[Stored], times: &[f64]) -> Vec<usize> {
     let distance = |k: usize, t: f64| (stored[k].time - t).abs();
     times
         .iter()
-        .filter(|&&t| t <= end + 1e-9 * end.max(1.0))
+        .filter(|&&t| reached(end, t))
         .filter_map(|&t| {
             (0..stored.len()).min_by(|&a, &b| distance(a, t).total_cmp(&distance(b, t)))
         })
         .collect()
 }
 
+/// Whether a run that ends at `end` (s) reached the time `t`.
+fn reached(end: f64, t: f64) -> bool {
+    t <= end + 1e-9 * end.max(1.0)
+}
+
 /// Writes the evolution figure of `stored` at `times` to `path`: one labelled panel per time,
-/// `(a) t = 0.00 s`, each rendered from the nearest snapshot. Returns the number of panels;
-/// with none (every time past the end) no figure is written.
+/// `(a) t = 0.00 s`, each rendered from the nearest snapshot (the label gives its own time);
+/// a 2D run's panels are wide strips cropped to the grains ([`Framing::strip`]), stacked as
+/// in the paper's figure 3. A time past the run's end has no panel: the figure's caption and
+/// stderr say so. Returns the number of panels; with none no figure is written.
 pub fn evolution(
     renderer: &mut Renderer,
     framing: &Framing,
@@ -55,14 +61,36 @@ pub fn evolution(
     path: &Path,
 ) -> Result<usize> {
     let chosen = nearest(stored, times);
+    let end = stored.last().map_or(0.0, |s| s.time);
+    let skipped: Vec<String> = times
+        .iter()
+        .filter(|&&t| !reached(end, t))
+        .map(|t| format!("{t} s"))
+        .collect();
+    let caption = (!skipped.is_empty()).then(|| {
+        format!(
+            "no panel at {}: the run ends at {end:.2} s",
+            skipped.join(", ")
+        )
+    });
+    if let Some(caption) = &caption {
+        eprintln!("note: {}: {caption}", path.display());
+    }
     if chosen.is_empty() {
         return Ok(0);
     }
+    let snapshots = chosen
+        .iter()
+        .map(|&k| store::read(&stored[k].path))
+        .collect::<Result<Vec<_>>>()?;
+    let (framing, style) = match framing.strip(&snapshots, style.size) {
+        Some((strip, size)) => (strip, FrameStyle { size, ..*style }),
+        None => (framing.clone(), *style),
+    };
     let panels = (b'a'..=b'z')
-        .zip(&chosen)
-        .map(|(letter, &k)| {
-            let snapshot = store::read(&stored[k].path)?;
-            let mut frame = frames::frame(&snapshot, framing, style);
+        .zip(&snapshots)
+        .map(|(letter, snapshot)| {
+            let mut frame = frames::frame(snapshot, &framing, &style);
             frame.labels.clear(); // the panel's label carries the time
             let image = renderer.render(&frame)?;
             Ok((
@@ -72,7 +100,7 @@ pub fn evolution(
         })
         .collect::<Result<Vec<_>>>()?;
     let columns = talus_render::figure::evolution_columns(style.size);
-    let figure = talus_render::figure::evolution(&panels, columns);
+    let figure = talus_render::figure::evolution(&panels, columns, caption.as_deref());
     talus_render::save_png(&figure, path)?;
     Ok(panels.len())
 }

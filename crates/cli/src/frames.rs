@@ -67,6 +67,9 @@ const G: f64 = 9.81;
 const HEAP_ANGLE_DEG: f64 = 15.0;
 /// Strata across the initial deposit's height.
 const STRATA: f64 = 10.0;
+/// Height of the band below the floor of an evolution figure's strip, for the scale bar
+/// (pixels).
+const STRIP_BAND_PX: f64 = 40.0;
 /// Width of wall outlines and of the flank lines (pixels).
 const WALL_PX: f64 = 2.0;
 /// Width of the floor's grid lines in the 3D perspective view (pixels).
@@ -289,6 +292,55 @@ impl Framing {
             wall_color,
             floor,
         }
+    }
+
+    /// The framing of the evolution figure's panels of a 2D run: one wide strip as wide as
+    /// a frame of `size` pixels, cropped to the grains of `panels` (the deposit's height, the spread's
+    /// width, leaving out the 2 % outermost grains of each side, which roll away alone) with
+    /// margins, the walls clipped at its top; with its size in pixels. None in 3D, and where
+    /// the strip would be higher than the frame (a pile higher than wide): the panels keep
+    /// the run's framing.
+    pub fn strip(&self, panels: &[Snapshot], size: (u32, u32)) -> Option<(Framing, (u32, u32))> {
+        let width = size.0;
+        if self.up != 1 || panels.iter().all(|s| s.grains.is_empty()) {
+            return None;
+        }
+        let (mut left, mut right, mut top) = (f64::INFINITY, f64::NEG_INFINITY, self.bottom);
+        for snapshot in panels.iter().filter(|s| !s.grains.is_empty()) {
+            let mut xs: Vec<f64> = snapshot.grains.iter().map(|g| g.position[0]).collect();
+            xs.sort_by(f64::total_cmp);
+            let trim = xs.len() / 50;
+            left = left.min(xs[trim] - self.radius);
+            right = right.max(xs[xs.len() - 1 - trim] + self.radius);
+            let tops = snapshot.grains.iter().map(|g| g.position[1] + g.radius);
+            top = tops.fold(top, f64::max);
+        }
+        let half_width = 0.6 * (right - left);
+        let px = 2.0 * half_width / f64::from(width);
+        // below the floor, a band for the scale bar; above the pile, a margin
+        let (below, above) = (STRIP_BAND_PX * px, 0.15 * (top - self.bottom));
+        let bottom = self.bottom - below;
+        let height = ((top + above - bottom) / px).ceil().max(64.0);
+        if height > f64::from(size.1) {
+            return None;
+        }
+        let centre = [0.5 * (left + right), bottom + 0.5 * height * px];
+        let mut walls_box = self.walls_box;
+        walls_box[0][0] = centre[0] - 1.05 * half_width;
+        walls_box[1][0] = centre[0] + 1.05 * half_width;
+        walls_box[1][1] = bottom + height * px;
+        let framing = Framing {
+            camera: Camera::Ortho2d {
+                center: centre.map(|c| c as f32),
+                half_width: half_width as f32,
+            },
+            px,
+            walls_box,
+            scale_bar: scale_bar(f64::from(width) * px / 6.0),
+            floor: None,
+            ..self.clone()
+        };
+        Some((framing, (width, height as u32)))
     }
 
     /// The width (m) of a band `pixels` wide where the scale bar holds.
@@ -593,6 +645,80 @@ mod tests {
         assert_eq!(clip([2.0, 0.0, 0.0], [3.0, 1.0, 0.0], &unit), None);
         let inside = [[0.5, 0.5, 0.0], [-0.5, 0.0, 0.0]];
         assert_eq!(clip(inside[0], inside[1], &unit), Some(inside));
+    }
+
+    /// A 2D snapshot of discs of radius 1 mm at `centres` (m), on a floor at height 0.
+    fn discs(centres: &[[f64; 2]]) -> Snapshot {
+        let grains = (0..)
+            .zip(centres)
+            .map(|(id, &[x, y])| talus_snapshot::GrainState {
+                id,
+                position: [x, y, 0.0],
+                velocity: [0.0; 3],
+                angular_velocity: [0.0; 3],
+                radius: 1e-3,
+                mass: 1e-5,
+                origin: [x, y, 0.0],
+                wet: false,
+            })
+            .collect();
+        let floor = talus_snapshot::WallState {
+            id: 1000,
+            velocity: [0.0; 3],
+            outline: vec![[[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]],
+        };
+        Snapshot {
+            dim: 2,
+            time: 0.0,
+            step: 0,
+            grains,
+            walls: vec![floor],
+            contacts: Vec::new(),
+            bridges: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_strips_of_a_spread_pile_are_cropped_to_its_grains() {
+        // a column 20 mm wide and high, then spread 100 mm wide and 10 mm high, one disc
+        // rolled 400 mm away
+        let row = |n: usize, width: f64, y: f64| {
+            (0..n).map(move |k| [width * (k as f64 / (n - 1) as f64 - 0.5), y])
+        };
+        let column: Vec<[f64; 2]> = (0..10)
+            .flat_map(|j| row(10, 0.02, 1e-3 + 2e-3 * j as f64))
+            .collect();
+        let mut spread: Vec<[f64; 2]> = (0..5)
+            .flat_map(|j| row(20, 0.1, 1e-3 + 2e-3 * j as f64))
+            .collect();
+        spread[0] = [0.4, 1e-3];
+        let style = FrameStyle {
+            size: (1280, 720),
+            ..FrameStyle::default()
+        };
+        let (first, last) = (discs(&column), discs(&spread));
+        let framing = Framing::new(&first, &style);
+        let (strip, (w, h)) = framing
+            .strip(&[first, last], style.size)
+            .expect("a 2D pile");
+        assert_eq!(w, 1280);
+        // 122 mm of view over the 102 mm spread; the column's 20 mm, 15 % above it, and
+        // the band for the scale bar
+        let px = 0.6 * 0.102 * 2.0 / 1280.0;
+        assert!((strip.px - px).abs() < 1e-3 * px, "{} m a pixel", strip.px);
+        let expected = (1.15 * 0.020 / px + STRIP_BAND_PX).ceil();
+        assert_eq!(f64::from(h), expected);
+        assert!(h < 720 / 2, "a wide strip");
+        // a pile higher than wide has no strip
+        let tall: Vec<[f64; 2]> = (0..40)
+            .flat_map(|j| row(3, 0.004, 1e-3 + 2e-3 * j as f64))
+            .collect();
+        let tall = discs(&tall);
+        assert!(
+            Framing::new(&tall, &style)
+                .strip(&[tall], style.size)
+                .is_none()
+        );
     }
 
     #[test]

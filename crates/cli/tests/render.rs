@@ -81,6 +81,7 @@ fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
 
     let evolution = out.join("figure-evolution.png");
     assert_eq!(outputs.panels, 5);
+    // a pile higher than wide keeps the frames' framing
     assert_eq!(dimensions(&evolution), evolution_size(size, 5, 3));
     assert_eq!(dimensions(&out.join("figure-final.png")), size);
     assert_eq!(
@@ -147,7 +148,10 @@ fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
     assert_eq!(again.frames, 6);
     assert_frames(&out, 6, size);
     assert_eq!(again.panels, 2);
-    assert_eq!(dimensions(&evolution), evolution_size(size, 2, 3));
+    // the skipped time is said in a caption band below the panels
+    let (w, h) = evolution_size(size, 2, 3);
+    let band = talus_render::figure::label_height(size.1) + talus_render::figure::GAP;
+    assert_eq!(dimensions(&evolution), (w, h + band));
     assert_eq!(dimensions(&out.join("figure-final.png")), size);
 }
 

@@ -34,16 +34,33 @@ pub fn evolution_size(panel: (u32, u32), count: usize, columns: u32) -> (u32, u3
 }
 
 /// Composes `panels` (label, image), row by row in `columns` columns, on a white figure; each
-/// label (e.g. `"(a) t = 0.00 s"`) is written above its panel. Panels of different sizes sit
-/// top-left in cells of the largest size; the figure's size is [`evolution_size`].
-pub fn evolution(panels: &[(String, RgbaImage)], columns: u32) -> RgbaImage {
+/// label (e.g. `"(a) t = 0.00 s"`) is written above its panel, and the `caption`, when given,
+/// in a band of its own below them all. Panels of different sizes sit top-left in cells of
+/// the largest size; the figure's size is [`evolution_size`], and a label band more with a
+/// caption.
+pub fn evolution(panels: &[(String, RgbaImage)], columns: u32, caption: Option<&str>) -> RgbaImage {
     let cell_w = panels.iter().map(|(_, p)| p.width()).max().unwrap_or(0);
     let cell_h = panels.iter().map(|(_, p)| p.height()).max().unwrap_or(0);
     let columns = columns.clamp(1, (panels.len() as u32).max(1));
-    let (w, h) = evolution_size((cell_w, cell_h), panels.len(), columns);
-    let mut figure = RgbaImage::from_pixel(w, h, Rgba([255, 255, 255, 255]));
+    let (w, mut h) = evolution_size((cell_w, cell_h), panels.len(), columns);
     let band = label_height(cell_h);
     let size = 0.75 * band as f32;
+    if caption.is_some() {
+        h += band + GAP;
+    }
+    let mut figure = RgbaImage::from_pixel(w, h, Rgba([255, 255, 255, 255]));
+    if let Some(caption) = caption {
+        let y = h - GAP - band;
+        let grey = [0.3, 0.3, 0.3, 1.0];
+        text::draw(
+            &mut figure,
+            caption,
+            GAP as f32,
+            y as f32 + 0.5 * (band as f32 - size),
+            size,
+            grey,
+        );
+    }
     for (i, (label, panel)) in (0u32..).zip(panels) {
         let x = GAP + (i % columns) * (cell_w + GAP);
         let y = GAP + (i / columns) * (cell_h + band + GAP);

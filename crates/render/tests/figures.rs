@@ -24,7 +24,7 @@ fn evolution_of_five_panels_has_the_layout_size() {
             )
         })
         .collect();
-    let fig = evolution(&panels, 3);
+    let fig = evolution(&panels, 3, None);
     // Three columns, two rows, 16 px label bands, 8 px gaps.
     assert_eq!(fig.dimensions(), (3 * 100 + 4 * 8, 2 * (80 + 16) + 3 * 8));
     assert_eq!(fig.dimensions(), evolution_size((100, 80), 5, 3));
@@ -46,6 +46,15 @@ fn evolution_of_five_panels_has_the_layout_size() {
         .flat_map(|x| (gap..gap + band).map(move |y| (x, y)))
         .any(|(x, y)| fig.get_pixel(x, y)[0] < 128);
     assert!(inked, "no label text drawn");
+
+    // A caption takes a band of its own below the panels.
+    let captioned = evolution(&panels, 3, Some("no panel at 8 s"));
+    let (w, h) = evolution_size((100, 80), 5, 3);
+    assert_eq!(captioned.dimensions(), (w, h + band + gap));
+    let inked = (gap..gap + 100)
+        .flat_map(|x| (h..h + band).map(move |y| (x, y)))
+        .any(|(x, y)| captioned.get_pixel(x, y)[0] < 128);
+    assert!(inked, "no caption drawn");
 }
 
 #[test]
