@@ -61,7 +61,7 @@ enum Command {
         /// The scenario (TOML).
         #[arg(required_unless_present = "resume")]
         scenario: Option<PathBuf>,
-        /// The run folder. Default: renders/<scenario name>.
+        /// The run folder. Default: runs/<scenario name>.
         #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
         /// Go on with the interrupted run in this run folder, from its last checkpoint and
@@ -316,7 +316,7 @@ pub fn main() -> Result<()> {
         None => {
             let (path, text) = DEFAULT_SCENARIO;
             let path = Path::new(path);
-            run(path, text, None, &RenderOptions::default())
+            run_default(path, text, &RenderOptions::default())
         }
         Some(Command::Run {
             scenario,
@@ -449,9 +449,7 @@ fn sweep_options(
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     Ok(sweep::SweepOptions {
         jobs: jobs.unwrap_or(cores),
-        out: out.unwrap_or_else(|| {
-            Path::new(default_root).join(scenario.file_stem().unwrap_or_default())
-        }),
+        out: out.unwrap_or_else(|| folder_of(Path::new(default_root), scenario)),
         exe: std::env::current_exe().context("cannot find the talus executable")?,
     })
 }
@@ -473,15 +471,20 @@ fn read(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
-/// `renders/<scenario name>`.
+/// `runs/<scenario name>`, where every command writes unless told otherwise.
 fn default_out(path: &Path) -> PathBuf {
-    let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");
-    Path::new("renders").join(name)
+    folder_of(Path::new("runs"), path)
 }
 
-fn run(path: &Path, text: &str, out: Option<PathBuf>, options: &RenderOptions) -> Result<()> {
-    let out = out.unwrap_or_else(|| default_out(path));
-    // the default pile's folder is the default command's own: each run replaces it
+/// `root/<scenario name>` for the scenario at `path`.
+fn folder_of(root: &Path, path: &Path) -> PathBuf {
+    root.join(path.file_stem().unwrap_or("run".as_ref()))
+}
+
+/// The default pile (`talus` with no command), rendered into `renders/<scenario name>`: the
+/// README's main job, whose folder is its own (each run replaces it).
+fn run_default(path: &Path, text: &str, options: &RenderOptions) -> Result<()> {
+    let out = folder_of(Path::new("renders"), path);
     let outputs = run_scenario(path, text, &out, options, Start::Replace)?;
     report(&out, &outputs);
     Ok(())
