@@ -56,6 +56,9 @@ pub const STANDARD: [Case; 5] = [
     },
 ];
 
+/// Simulated seconds of lift of `talus bench` without `--case`.
+pub const QUICK_LIFT_S: f64 = 0.1;
+
 /// A pile of `grains` grains in `dim` dimensions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Case {

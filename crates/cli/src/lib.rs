@@ -149,13 +149,16 @@ enum Command {
     /// Time the standard scenarios: the paper's dry presets scaled to 2 000, 5 000 and
     /// 20 000 grains in 2D and 2 000 and 20 000 in 3D, each settled, then lifted; prints a
     /// table (wall-clock, steps, sweeps per step, nanoseconds per contact update, largest
-    /// overlap) and writes it to OUT/bench.csv with each case's scenario.
+    /// overlap) and writes it to OUT/bench.csv with each case's scenario. With no --case, the
+    /// two small cases for 0.1 s of lift (a few minutes); the whole standard set for the
+    /// presets' 4 s takes hours (2d-20000 alone about 4 h on one thread).
     Bench {
         /// The cases, like 2d-2000 or 3d-20000 (repeat, or separate with commas). Default:
-        /// the standard five.
+        /// 2d-2000 and 3d-2000 (the standard five: 2d-2000,2d-5000,2d-20000,3d-2000,3d-20000).
         #[arg(long = "case", value_delimiter = ',', value_parser = bench::Case::parse)]
         cases: Vec<bench::Case>,
-        /// Simulated seconds of the lift. Default: the presets' 4 s.
+        /// Simulated seconds of the lift. Default: the presets' 4 s with --case, 0.1 s
+        /// without.
         #[arg(long, value_parser = parse_time)]
         duration: Option<f64>,
         /// Simulated seconds with the walls held between the settling and the lift, measured
@@ -407,10 +410,18 @@ pub fn main() -> Result<()> {
             out,
             ..
         }) => {
-            let cases = if cases.is_empty() {
-                bench::STANDARD.to_vec()
+            let (cases, duration) = if cases.is_empty() {
+                eprintln!(
+                    "note: no --case: the small cases 2d-2000 and 3d-2000 for {} s of lift; the \
+                     standard set is --case {} --duration 4 (hours: 2d-20000 alone takes \
+                     about 4 h on one thread)",
+                    duration.unwrap_or(bench::QUICK_LIFT_S),
+                    bench::STANDARD.map(|c| c.name()).join(",")
+                );
+                let small = bench::STANDARD.into_iter().filter(|c| c.grains <= 2_000);
+                (small.collect(), duration.or(Some(bench::QUICK_LIFT_S)))
             } else {
-                cases
+                (cases, duration)
             };
             let mut csv = format!("{}\n", bench::HEADER);
             println!("{}", bench::HEADER);
