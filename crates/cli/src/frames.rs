@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, Triangle, palette};
+use talus_render::{Camera, Frame, Grain, Key, Label, ScaleBar, Segment, Triangle, palette};
 use talus_snapshot::{GrainState, Snapshot};
 
 /// What the grains' colours show.
@@ -39,7 +39,7 @@ pub enum View {
 }
 
 /// How frames are drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameStyle {
     /// What the colours show.
     pub color: ColorMode,
@@ -47,6 +47,9 @@ pub struct FrameStyle {
     pub size: (u32, u32),
     /// The 3D view.
     pub view: View,
+    /// The normal force (N) drawn half a mean radius wide in the force mode, the same in
+    /// every frame; none: the mean force of the first snapshot (the settled deposit).
+    pub force_scale: Option<f64>,
 }
 
 impl Default for FrameStyle {
@@ -55,6 +58,7 @@ impl Default for FrameStyle {
             color: ColorMode::default(),
             size: (1280, 720),
             view: View::default(),
+            force_scale: None,
         }
     }
 }
@@ -67,6 +71,8 @@ const G: f64 = 9.81;
 const HEAP_ANGLE_DEG: f64 = 15.0;
 /// Strata across the initial deposit's height.
 const STRATA: f64 = 10.0;
+/// Bands of a colour key.
+const KEY_BANDS: usize = 32;
 /// Height of the band below the floor of an evolution figure's strip, for the scale bar
 /// (pixels).
 const STRIP_BAND_PX: f64 = 40.0;
@@ -98,6 +104,8 @@ pub struct Framing {
     layer: f64,
     /// Speed at the top of the colour scale (m/s).
     speed: f64,
+    /// Normal force drawn half a mean radius wide (N), in every frame.
+    force: f64,
     /// Mean grain radius (m): the width scale of the contact segments.
     radius: f64,
     scale_bar: ScaleBar,
@@ -286,6 +294,7 @@ impl Framing {
             bottom: lo[up],
             layer: height / STRATA,
             speed: (2.0 * G * 4.0 * radius).sqrt(),
+            force: style.force_scale.unwrap_or_else(|| force_scale(first)),
             radius,
             scale_bar,
             walls_box,
@@ -406,6 +415,7 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
             label(paint.legend, margin, margin + 1.3 * size, 0.7 * size),
         ],
         scale_bar: Some(framing.scale_bar.clone()),
+        key: paint.key,
     }
 }
 
@@ -415,6 +425,7 @@ struct Paint {
     colors: Vec<[f32; 4]>,
     links: Vec<Segment>,
     legend: String,
+    key: Option<Key>,
 }
 
 impl Paint {
@@ -435,6 +446,7 @@ impl Paint {
                     "colour: initial layer ({:.1} mm strata)",
                     1e3 * framing.layer
                 ),
+                key: None,
             },
             ColorMode::Speed => Paint {
                 colors: each(&|g| {
@@ -443,11 +455,15 @@ impl Paint {
                 }),
                 links: Vec::new(),
                 legend: format!("colour: speed, 0 to {:.2} m/s", framing.speed),
+                key: Some(Key::Colors {
+                    title: "speed (m/s)".into(),
+                    colors: viridis_bands(KEY_BANDS),
+                    ends: ["0".into(), format!("{:.2}", framing.speed)],
+                }),
             },
             ColorMode::Force => {
                 let contacts = &snapshot.contacts;
-                let mean = contacts.iter().map(|c| c.normal_force).sum::<f64>()
-                    / contacts.len().max(1) as f64;
+                let color = palette::srgb(0x9b, 0x1c, 0x1c);
                 let links = contacts
                     .iter()
                     .filter_map(|c| {
@@ -460,17 +476,25 @@ impl Paint {
                         Some(Segment {
                             a,
                             b: centre(c.j)?,
-                            width: force_width(c.normal_force, mean, framing.radius),
-                            color: palette::srgb(0x9b, 0x1c, 0x1c),
+                            width: force_width(c.normal_force, framing.force, framing.radius),
+                            color,
                         })
                     })
                     .collect();
+                let lines = [0.5, 1.0, 2.0, 4.0].map(|f| {
+                    let force = f * framing.force;
+                    let width = f64::from(force_width(force, framing.force, framing.radius));
+                    ((width / framing.px) as f32, format!("{force:.1e}"))
+                });
                 Paint {
                     colors: each(&|_| palette::srgb(0xd8, 0xd4, 0xcc)),
                     links,
-                    legend: format!(
-                        "force network: width \u{221d} normal force, mean {mean:.2e} N"
-                    ),
+                    legend: "force network: width \u{221d} normal force".into(),
+                    key: Some(Key::Widths {
+                        title: "normal force (N)".into(),
+                        lines: lines.to_vec(),
+                        color,
+                    }),
                 }
             }
             ColorMode::Bridges => {
@@ -497,6 +521,7 @@ impl Paint {
                     }),
                     legend: format!("{} capillary bridges, {wet} wet grains", links.len()),
                     links,
+                    key: None,
                 }
             }
             ColorMode::Coordination => {
@@ -510,17 +535,44 @@ impl Paint {
                         .collect(),
                     links: Vec::new(),
                     legend: format!("colour: force-carrying contacts per grain, 0 to {kissing}"),
+                    key: Some(Key::Colors {
+                        title: "contacts per grain".into(),
+                        colors: (0..=kissing)
+                            .map(|z| palette::viridis(z as f32 / kissing as f32))
+                            .collect(),
+                        ends: ["0".into(), kissing.to_string()],
+                    }),
                 }
             }
         }
     }
 }
 
-/// The width (m) of a contact segment carrying `force` where the mean is `mean`: half the mean
-/// grain `radius` at the mean force, in proportion up to four times the mean (two radii), so
-/// that a single impact does not thin every other chain to nothing.
-fn force_width(force: f64, mean: f64, radius: f64) -> f32 {
-    (0.5 * radius * (force / mean).min(4.0)) as f32
+/// The width (m) of a contact segment carrying `force` where the scale is `scale`: half the
+/// mean grain `radius` at the scale, in proportion up to four times it (two radii), so that a
+/// single impact does not thin every other chain to nothing.
+fn force_width(force: f64, scale: f64, radius: f64) -> f32 {
+    (0.5 * radius * (force / scale).min(4.0)) as f32
+}
+
+/// The force scale of a run whose first snapshot is `first`: its mean contact force, or,
+/// with no contacts yet, the mean grain weight.
+fn force_scale(first: &Snapshot) -> f64 {
+    let contacts = &first.contacts;
+    if contacts.is_empty() {
+        let mass = first.grains.iter().map(|g| g.mass).sum::<f64>();
+        G * mass / first.grains.len().max(1) as f64
+    } else {
+        contacts.iter().map(|c| c.normal_force).sum::<f64>() / contacts.len() as f64
+    }
+}
+
+/// The colours of viridis from 0 to 1 in `bands` steps, for a colour key.
+fn viridis_bands(bands: usize) -> Vec<[f32; 4]> {
+    let last = (bands - 1) as f32;
+    (0..bands)
+        .map(|k| palette::viridis(k as f32 / last))
+        .collect()
 }
 
 /// A flank of the pile: its fitted segment (m) and its angle (degrees).

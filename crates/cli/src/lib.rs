@@ -196,6 +196,10 @@ struct RenderArgs {
     #[arg(long, value_delimiter = ',', value_parser = parse_time,
           default_value = figures::DEFAULT_TIMES_ARG)]
     times: Vec<f64>,
+    /// The normal force (N) drawn half a mean radius wide by --color force, the same in
+    /// every frame. Default: the mean contact force of the first snapshot.
+    #[arg(long, value_parser = parse_force)]
+    force_scale: Option<f64>,
 }
 
 impl RenderArgs {
@@ -211,6 +215,7 @@ impl RenderArgs {
                 color: self.color,
                 size: self.size,
                 view: self.view,
+                force_scale: self.force_scale,
             },
             times: self.times,
         })
@@ -229,6 +234,14 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
         return Err(format!("{w}x{h}: each side must be 16 to 8192 pixels"));
     }
     Ok((w, h))
+}
+
+/// A force in newtons, finite and positive.
+fn parse_force(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(f) if f.is_finite() && f > 0.0 => Ok(f),
+        _ => Err(format!("{text:?} is not a force in newtons (more than 0)")),
+    }
 }
 
 /// A time in seconds, finite and not negative.
@@ -944,8 +957,19 @@ mod tests {
     #[test]
     fn render_options_are_parsed_and_bad_ones_refused() {
         let cli = Cli::try_parse_from([
-            "talus", "render", "runs/a", "--color", "force", "--view", "cut", "--size", "640x360",
-            "--times", "0,1.5",
+            "talus",
+            "render",
+            "runs/a",
+            "--color",
+            "force",
+            "--view",
+            "cut",
+            "--size",
+            "640x360",
+            "--times",
+            "0,1.5",
+            "--force-scale",
+            "2e-5",
         ])
         .expect("good options");
         let Some(Command::Render { rundir, render }) = cli.command else {
@@ -958,7 +982,8 @@ mod tests {
             FrameStyle {
                 color: ColorMode::Force,
                 size: (640, 360),
-                view: View::Cut
+                view: View::Cut,
+                force_scale: Some(2e-5),
             }
         );
         assert_eq!(options.times, [0.0, 1.5]);
@@ -967,6 +992,7 @@ mod tests {
             ["--view", "top"],
             ["--size", "big"],
             ["--times", "-1"],
+            ["--force-scale", "0"],
         ] {
             let args = ["talus", "render", "runs/a"].into_iter().chain(bad);
             let error = Cli::try_parse_from(args).err().expect("refused");

@@ -14,7 +14,12 @@ use talus_render::figure::evolution_size;
 
 fn options(color: ColorMode, size: (u32, u32), view: View, times: &[f64]) -> RenderOptions {
     RenderOptions {
-        style: FrameStyle { color, size, view },
+        style: FrameStyle {
+            color,
+            size,
+            view,
+            force_scale: None,
+        },
         times: times.to_vec(),
     }
 }

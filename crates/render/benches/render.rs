@@ -80,6 +80,7 @@ fn frame_2d() -> Frame {
         triangles: Vec::new(),
         labels,
         scale_bar,
+        key: None,
     }
 }
 
@@ -125,6 +126,7 @@ fn frame_3d() -> Frame {
         triangles: Vec::new(),
         labels,
         scale_bar,
+        key: None,
     }
 }
 

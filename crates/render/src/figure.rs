@@ -51,7 +51,7 @@ pub fn evolution(panels: &[(String, RgbaImage)], columns: u32, caption: Option<&
     let mut figure = RgbaImage::from_pixel(w, h, Rgba([255, 255, 255, 255]));
     if let Some(caption) = caption {
         let y = h - GAP - band;
-        let grey = [0.3, 0.3, 0.3, 1.0];
+        let grey = [0.1, 0.1, 0.1, 1.0];
         text::draw(
             &mut figure,
             caption,

@@ -52,6 +52,33 @@ pub struct Frame {
     pub labels: Vec<Label>,
     /// A bar of a given world length with its label, in the bottom-left corner.
     pub scale_bar: Option<ScaleBar>,
+    /// What the colours or line widths stand for, in the top-right corner.
+    pub key: Option<Key>,
+}
+
+/// The key to what a frame's colours or line widths show, drawn in its top-right corner under
+/// its `title`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Key {
+    /// A colour bar: the colours from its low end to its high end (linear RGBA), the labels
+    /// of the two ends.
+    Colors {
+        /// What the colours show, with the unit.
+        title: String,
+        /// The colours, low end first, drawn as equal bands.
+        colors: Vec<[f32; 4]>,
+        /// The labels of the low and the high end.
+        ends: [String; 2],
+    },
+    /// Lines of given widths in pixels, each with its label, in one colour.
+    Widths {
+        /// What the widths show, with the unit.
+        title: String,
+        /// The lines: width in pixels and label.
+        lines: Vec<(f32, String)>,
+        /// Their colour (linear RGBA).
+        color: [f32; 4],
+    },
 }
 
 /// A grain: a disc in 2D (`center[2] = 0`), a sphere in 3D.

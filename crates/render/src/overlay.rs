@@ -1,8 +1,8 @@
-//! What is drawn on the image after read-back: labels and the scale bar.
+//! What is drawn on the image after read-back: labels, the scale bar and the key.
 
 use image::RgbaImage;
 
-use crate::{Label, ScaleBar, palette, text};
+use crate::{Key, Label, ScaleBar, palette, text};
 
 /// Draws every label at its pixel position.
 pub(crate) fn draw_labels(img: &mut RgbaImage, labels: &[Label]) {
@@ -51,4 +51,62 @@ pub(crate) fn draw_scale_bar(
         size,
         color,
     );
+}
+
+/// Draws `key` in the top-right corner: its title, then a colour bar with its ends labelled
+/// below it, or each line width with its label beside it.
+pub(crate) fn draw_key(img: &mut RgbaImage, key: &Key) {
+    let (w, h) = (img.width() as f32, img.height() as f32);
+    let short = w.min(h);
+    let (margin, size) = ((0.03 * short).max(6.0), (0.03 * short).max(10.0));
+    let black = [0.0, 0.0, 0.0, 1.0];
+    let (length, right) = (0.22 * w, w - margin);
+    let left = right - length;
+    let title = match key {
+        Key::Colors { title, .. } | Key::Widths { title, .. } => title,
+    };
+    text::draw(img, title, left, margin, size, black);
+    let top = margin + 1.4 * size;
+    match key {
+        Key::Colors { colors, ends, .. } => {
+            let thickness = (0.6 * size).round();
+            let band = length / colors.len().max(1) as f32;
+            for (k, color) in colors.iter().enumerate() {
+                let x0 = left + band * k as f32;
+                fill(img, [x0, top], [x0 + band, top + thickness], *color);
+            }
+            let y = top + thickness + 0.2 * size;
+            text::draw(img, &ends[0], left, y, 0.8 * size, black);
+            let high = right - text::width(&ends[1], 0.8 * size);
+            text::draw(img, &ends[1], high, y, 0.8 * size, black);
+        }
+        Key::Widths { lines, color, .. } => {
+            let line_length = 0.3 * length;
+            for (k, (width, label)) in lines.iter().enumerate() {
+                let y = top + 1.3 * size * k as f32 + 0.5 * size;
+                let half = 0.5 * width.max(1.0);
+                fill(
+                    img,
+                    [left, y - half],
+                    [left + line_length, y + half],
+                    *color,
+                );
+                let x = left + line_length + 0.5 * size;
+                text::draw(img, label, x, y - 0.4 * size, 0.8 * size, black);
+            }
+        }
+    }
+}
+
+/// Fills the pixels of the box from `lo` to `hi` (pixels, partly covered ones blended) with
+/// `color` (linear RGBA).
+fn fill(img: &mut RgbaImage, lo: [f32; 2], hi: [f32; 2], color: [f32; 4]) {
+    let ink = palette::to_srgb8(color);
+    for py in lo[1].floor() as i64..hi[1].ceil() as i64 {
+        let rows = (py as f32 + 1.0).min(hi[1]) - (py as f32).max(lo[1]);
+        for px in lo[0].floor() as i64..hi[0].ceil() as i64 {
+            let columns = (px as f32 + 1.0).min(hi[0]) - (px as f32).max(lo[0]);
+            text::blend(img, px, py, ink, rows * columns);
+        }
+    }
 }

@@ -337,6 +337,9 @@ impl Renderer {
 
         let mut img = target.read_back(device)?;
         overlay::draw_labels(&mut img, &frame.labels);
+        if let Some(key) = &frame.key {
+            overlay::draw_key(&mut img, key);
+        }
         if let Some(bar) = &frame.scale_bar {
             overlay::draw_scale_bar(&mut img, bar, eye.scale_bar_px, frame.background);
         }

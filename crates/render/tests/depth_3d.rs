@@ -28,6 +28,7 @@ fn frame(camera: Camera, grains: Vec<Grain>) -> Frame {
         triangles: Vec::new(),
         labels: Vec::new(),
         scale_bar: None,
+        key: None,
     }
 }
 

@@ -64,6 +64,7 @@ fn scene() -> Frame {
             length: 2.0,
             label: "2 mm".into(),
         }),
+        key: None,
     }
 }
 
