@@ -138,9 +138,14 @@ fn converge_runs_the_tolerances_and_steps_and_writes_the_table_and_plot() {
         .collect();
     assert!(cells[cells.len() - 2].ends_with('%') || cells[cells.len() - 2].ends_with('✗'));
     assert!(cells[cells.len() - 1].contains('°'), "{table}");
+    let last: Vec<&str> = rows[3]
+        .trim_matches('|')
+        .split('|')
+        .map(str::trim)
+        .collect();
     assert_eq!(
-        rows[3].matches('–').count(),
-        2,
+        last[last.len() - 2..],
+        ["–", "–"],
         "the tightest has nothing to compare with"
     );
     let verdicts = [

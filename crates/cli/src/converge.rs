@@ -20,12 +20,14 @@ pub const ANGLE_LIMIT_DEG: f64 = 0.5;
 /// ...and the height and packing by no more than this fraction.
 pub const RELATIVE_LIMIT: f64 = 0.01;
 
-/// The angles judged: the fitted and the flank angles, both sides.
-const ANGLES: [&str; 4] = [
+/// The angles judged: the fitted and the flank angles, both sides, and in 3D the mean flank
+/// over the sectors.
+const ANGLES: [&str; 5] = [
     "angle_left_fit_deg",
     "angle_right_fit_deg",
     "angle_left_flank_deg",
     "angle_right_flank_deg",
+    "angle_sectors_flank_mean_deg",
 ];
 /// The values judged relative to their size.
 const RELATIVE: [&str; 2] = ["height_m", "packing_fraction"];
@@ -275,14 +277,16 @@ fn table(scenario: &Path, study: &Study, settings: &[Setting], converged: Option
         study.key,
         100.0 * RELATIVE_LIMIT,
     );
-    text += "| tol | dt (s) | fit L / R (deg) | flank L / R (deg) | height (mm) | packing \
-             | coordination | sweeps/step | wall (s) | next tol | dt/2 |\n";
-    text += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    text += "| tol | dt (s) | fit L / R (deg) | flank L / R (deg) | sectors' flank (deg) \
+             | height (mm) | packing | coordination | sweeps/step | wall (s) | next tol | dt/2 |\n";
+    text += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     let n_tol = study.tols.len();
     for (k, s) in settings.iter().enumerate() {
         let shown = |c: &str, scale: f64, digits: usize| {
             let (m, d) = (scale * s.mean_of(c), scale * s.spread_of(c));
-            if study.seeds.len() > 1 {
+            if m.is_nan() {
+                String::from("–")
+            } else if study.seeds.len() > 1 {
                 format!("{m:.digits$} ± {d:.digits$}")
             } else {
                 format!("{m:.digits$}")
@@ -307,13 +311,14 @@ fn table(scenario: &Path, study: &Study, settings: &[Setting], converged: Option
         let next_dt = settings.get(k + n_tol);
         writeln!(
             text,
-            "| {:e} | {:e} | {} / {} | {} / {} | {} | {} | {} | {:.1} | {:.0} | {} | {} |",
+            "| {:e} | {:e} | {} / {} | {} / {} | {} | {} | {} | {} | {:.1} | {:.0} | {} | {} |",
             s.tol,
             s.dt,
             shown("angle_left_fit_deg", 1.0, 1),
             shown("angle_right_fit_deg", 1.0, 1),
             shown("angle_left_flank_deg", 1.0, 1),
             shown("angle_right_flank_deg", 1.0, 1),
+            shown("angle_sectors_flank_mean_deg", 1.0, 1),
             shown("height_m", 1e3, 2),
             shown("packing_fraction", 1.0, 3),
             shown("coordination", 1.0, 2),
@@ -344,8 +349,9 @@ fn table(scenario: &Path, study: &Study, settings: &[Setting], converged: Option
     text
 }
 
-/// `angle_vs_tolerance.png`: the mean fitted and flank angles (left and right averaged)
-/// against the tolerance on a log axis, a line of each per time step.
+/// `angle_vs_tolerance.png`: the mean fitted and flank angles (left and right averaged), and
+/// in 3D the sectors' mean flank, against the tolerance on a log axis, a line of each per
+/// time step.
 fn plot_angles(study: &Study, settings: &[Setting], path: &Path) -> Result<()> {
     let mut series = Vec::new();
     for (dt, group) in study.dts.iter().zip(settings.chunks(study.tols.len())) {
@@ -359,12 +365,20 @@ fn plot_angles(study: &Study, settings: &[Setting], path: &Path) -> Result<()> {
                 .collect();
             series.push((format!("{method}, dt = {dt:e} s"), points));
         }
+        let sectors: Vec<(f64, f64)> = group
+            .iter()
+            .map(|s| (s.tol, s.mean_of("angle_sectors_flank_mean_deg")))
+            .filter(|p| p.1.is_finite())
+            .collect();
+        if !sectors.is_empty() {
+            series.push((format!("sectors' flank, dt = {dt:e} s"), sectors));
+        }
     }
     talus_render::plot::line_plot(
         path,
         "final angles against the solver's tolerance",
         PlotAxis::log(study.key),
-        PlotAxis::linear("mean of left and right (deg)"),
+        PlotAxis::linear("angle, left and right averaged (deg)"),
         &series,
         crate::figures::PLOT_SIZE,
     )

@@ -22,8 +22,9 @@ pub const ALIASES: &[(&str, &str)] = &[
     ("mu_r", "default_rolling_resistance"),
 ];
 
-/// The `final.*` values of `sweep.csv`, after the swept keys.
-pub const COLUMNS: [&str; 9] = [
+/// The `final.*` values of `sweep.csv`, after the swept keys (the last, a 3D pile's mean
+/// flank over its sectors, from `final.observables`; NaN in 2D).
+pub const COLUMNS: [&str; 10] = [
     "angle_left_fit_deg",
     "angle_right_fit_deg",
     "angle_left_extreme_deg",
@@ -33,6 +34,7 @@ pub const COLUMNS: [&str; 9] = [
     "height_m",
     "packing_fraction",
     "coordination",
+    "angle_sectors_flank_mean_deg",
 ];
 
 /// A column of `sweep.csv` after [`COLUMNS`], present when the runs report it.
@@ -212,9 +214,13 @@ fn completed(dir: &Path, text: &str) -> bool {
 fn read_point(dir: &Path, settings: &[Value]) -> Result<PointResult> {
     let summary = dir.join("summary.json");
     let last = read_final(&summary)?;
+    let observables = last.get("observables").cloned().unwrap_or_default();
     let finals = COLUMNS
         .iter()
-        .map(|c| number(&last, &summary, c))
+        .map(|c| match observables.get(*c) {
+            Some(_) if last.get(*c).is_none() => number(&observables, &summary, c),
+            _ => number(&last, &summary, c),
+        })
         .collect::<Result<Vec<_>>>()?;
     // Older builds report no lost grains: the column appears when a run has it.
     let grains_lost = match last.get(GRAINS_LOST) {
