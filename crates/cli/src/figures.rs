@@ -136,9 +136,18 @@ macro_rules! slopes_in {
             params.measure.sectors,
         );
         let slope = |flank: Option<measure::Flank>| {
-            flank.map(|f| Slope {
-                line: f.line.map(to_xyz),
-                angle_deg: f.fit_deg,
+            flank.map(|f| {
+                let up = $engine::math::UP;
+                let end = f.line[1];
+                let outward = (end - up * $engine::math::height(end)).normalize_or_zero();
+                Slope {
+                    line: f.line.map(to_xyz),
+                    angle_deg: f.fit_deg,
+                    se_deg: f.fit_se_deg,
+                    foot: to_xyz(outward * f.foot + up * f.base),
+                    top: to_xyz(up * (f.base + f.height)),
+                    window: [0.2, 0.8].map(|k| f.base + k * f.height),
+                }
             })
         };
         Ok((slope(flanks.left), slope(flanks.right)))

@@ -352,6 +352,20 @@ impl Framing {
         Some((framing, (width, height as u32)))
     }
 
+    /// The pixel of the world point `p` in a frame of `size` pixels, for the orthographic 2D
+    /// view; None for the 3D views.
+    pub fn to_pixel(&self, p: [f64; 3], size: (u32, u32)) -> Option<[f32; 2]> {
+        let Camera::Ortho2d { center, half_width } = self.camera else {
+            return None;
+        };
+        let (w, h) = (size.0 as f32, size.1 as f32);
+        let per_world = 0.5 * w / half_width;
+        Some([
+            0.5 * w + (p[0] as f32 - center[0]) * per_world,
+            0.5 * h - (p[1] as f32 - center[1]) * per_world,
+        ])
+    }
+
     /// The width (m) of a band `pixels` wide where the scale bar holds.
     pub fn pixels(&self, pixels: f64) -> f32 {
         (pixels * self.px) as f32
@@ -575,51 +589,128 @@ fn viridis_bands(bands: usize) -> Vec<[f32; 4]> {
         .collect()
 }
 
-/// A flank of the pile: its fitted segment (m) and its angle (degrees).
+/// A flank of the pile: its fitted segment (m), its angle and the angle's standard error
+/// (degrees), its foot, its top and the heights of its fit window (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Slope {
     /// The segment's ends.
     pub line: [[f64; 3]; 2],
     /// The angle of repose.
     pub angle_deg: f64,
+    /// The standard error of the fitted angle; NaN where no line was fitted (a layer).
+    pub se_deg: f64,
+    /// The foot, on the side's base.
+    pub foot: [f64; 3],
+    /// The side's top, on the axis.
+    pub top: [f64; 3],
+    /// The heights between which the flank is fitted (20 % and 80 % of the side's).
+    pub window: [f64; 2],
 }
 
 /// A flank this steep or steeper stands (a wet block or column) rather than slopes.
 const STANDING_DEG: f64 = 80.0;
 
-/// Draws the `left` and `right` flank lines on `frame` and writes their angles on it.
+/// Draws the flanks on `frame`: each fitted line, its fit window shaded, its foot marked on
+/// the floor, labelled with its angle and standard error beside it (in the corners of a
+/// perspective view), and the pile's height marked on the axis.
 pub fn draw_slopes(
     frame: &mut Frame,
     framing: &Framing,
     left: Option<Slope>,
     right: Option<Slope>,
 ) {
-    let size = (frame.height as f32 / 16.0).max(14.0);
-    let y = 3.0 * size;
-    for (name, slope, x) in [
+    let size = (frame.height as f32 / 24.0).max(12.0);
+    let blue = palette::srgb(0x1f, 0x3f, 0xbf);
+    let mut shade = blue;
+    shade[3] = 0.12;
+    let ink = palette::srgb(0x20, 0x20, 0x20);
+    let up = framing.up;
+    for (name, slope, corner) in [
         ("left", left, 0.5 * size),
         ("right", right, 0.6 * frame.width as f32),
     ] {
-        let text = match slope {
-            Some(s) => {
-                frame.segments.push(Segment {
-                    a: to_f32(s.line[0]),
-                    b: to_f32(s.line[1]),
-                    width: framing.pixels(SLOPE_PX),
-                    color: palette::srgb(0x1f, 0x3f, 0xbf),
-                });
-                if s.angle_deg >= STANDING_DEG {
-                    format!("{name}: standing ({:.0}\u{b0} flank)", s.angle_deg)
-                } else {
-                    format!("{name} flank: {:.1}\u{b0}", s.angle_deg)
-                }
-            }
-            None => format!("{name}: no flank"),
+        let Some(s) = slope else {
+            frame.labels.push(Label {
+                color: blue,
+                ..label(format!("{name}: no flank"), corner, 3.0 * size, size)
+            });
+            continue;
         };
+        let (a, b) = (to_f32(s.line[0]), to_f32(s.line[1]));
+        let segment = |a: [f32; 3], b: [f32; 3], px: f64, color| Segment {
+            a,
+            b,
+            width: framing.pixels(px),
+            color,
+        };
+        frame.segments.push(segment(a, b, SLOPE_PX, blue));
+        // the foot: a tick across the floor
+        let tick = framing.pixels(8.0);
+        let mut foot = to_f32(s.foot);
+        let mut above = foot;
+        foot[up] -= tick;
+        above[up] += 2.0 * tick;
+        frame.segments.push(segment(foot, above, WALL_PX, ink));
+        let text = if s.angle_deg >= STANDING_DEG {
+            format!("{name}: standing ({:.0}\u{b0} flank)", s.angle_deg)
+        } else if s.se_deg.is_nan() {
+            format!("{name}: a layer, {:.1}\u{b0} mean slope", s.angle_deg)
+        } else {
+            let [lo, hi] = s.window.map(|h| h as f32);
+            let corner = |along: [f64; 3], h: f32| {
+                let mut p = to_f32(along);
+                p[up] = h;
+                p
+            };
+            let (axis, outer) = (corner(s.top, lo), corner(s.foot, lo));
+            let (axis_hi, outer_hi) = (corner(s.top, hi), corner(s.foot, hi));
+            frame.triangles.push(Triangle {
+                p: [axis, outer, outer_hi],
+                color: shade,
+            });
+            frame.triangles.push(Triangle {
+                p: [axis, outer_hi, axis_hi],
+                color: shade,
+            });
+            format!(
+                "{name} flank: {:.1}\u{b0} \u{b1} {:.1}\u{b0}",
+                s.angle_deg, s.se_deg
+            )
+        };
+        let middle: [f64; 3] = std::array::from_fn(|k| 0.5 * (s.line[0][k] + s.line[1][k]));
+        // beside the line, outside the pile: above its middle, towards the foot
+        let (x, y) = match framing.to_pixel(middle, (frame.width, frame.height)) {
+            Some([x, y]) if name == "left" => (x - 12.0 * size, y - 2.5 * size),
+            Some([x, y]) => (x + 1.0 * size, y - 2.5 * size),
+            None => (corner, 3.0 * size),
+        };
+        // kept in the frame, a small one included
+        let x = x.min(frame.width as f32 - 12.0 * size).max(0.0);
+        let y = y.max(0.0);
         frame.labels.push(Label {
-            color: palette::srgb(0x1f, 0x3f, 0xbf),
+            color: blue,
             ..label(text, x, y, size)
         });
+    }
+    // the height, on the axis
+    let sides = [left, right].into_iter().flatten();
+    if let Some(Slope { top, foot, .. }) = sides.max_by(|a, b| a.top[up].total_cmp(&b.top[up])) {
+        let half = framing.pixels(24.0);
+        let (mut a, mut b) = (to_f32(top), to_f32(top));
+        a[0] -= half;
+        b[0] += half;
+        frame.segments.push(Segment {
+            a,
+            b,
+            width: framing.pixels(WALL_PX),
+            color: ink,
+        });
+        if let Some([x, y]) = framing.to_pixel(top, (frame.width, frame.height)) {
+            let text = format!("height {:.1} mm", 1e3 * (top[up] - foot[up]));
+            frame
+                .labels
+                .push(label(text, x + 2.0 * size, y - 1.5 * size, 0.8 * size));
+        }
     }
 }
 
@@ -771,6 +862,34 @@ mod tests {
                 .strip(&[tall], style.size)
                 .is_none()
         );
+    }
+
+    #[test]
+    fn world_points_map_to_their_pixels_in_2d_only() {
+        let style = FrameStyle::default();
+        let framing = Framing::new(&discs(&[[0.0, 1e-3], [0.01, 1e-3]]), &style);
+        let Camera::Ortho2d { center, half_width } = framing.camera else {
+            panic!("a 2D camera");
+        };
+        let (cx, cy, hw) = (
+            f64::from(center[0]),
+            f64::from(center[1]),
+            f64::from(half_width),
+        );
+        let centre = framing.to_pixel([cx, cy, 0.0], style.size).unwrap();
+        assert!((centre[0] - 640.0).abs() < 1e-3 && (centre[1] - 360.0).abs() < 1e-3);
+        // the top-right corner: a 16:9 frame is 0.5625 half widths high from its centre
+        let corner = framing
+            .to_pixel([cx + hw, cy + 0.5625 * hw, 0.0], style.size)
+            .unwrap();
+        assert!(
+            (corner[0] - 1280.0).abs() < 1e-2 && (corner[1] - 0.0).abs() < 1e-2,
+            "{corner:?}"
+        );
+        let mut sphere = discs(&[[0.0, 1e-3]]);
+        sphere.dim = 3;
+        let perspective = Framing::new(&sphere, &style);
+        assert_eq!(perspective.to_pixel([0.0; 3], style.size), None);
     }
 
     #[test]

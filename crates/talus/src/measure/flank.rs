@@ -25,6 +25,7 @@
 use super::horizontal;
 use super::pile::{LEFT, RIGHT, Side, Spread, least_squares};
 use crate::math::{UP, Vector, height};
+use std::f64::consts::PI;
 
 /// A side lower than this many bins (largest grain diameters) above the base is a layer, and
 /// one whose profile is shorter than this (a grain or two, nothing on that side) has no flank.
@@ -41,12 +42,17 @@ const LOCAL_CROSSINGS: usize = 5;
 pub struct Flank {
     /// The azimuth of the side's outward direction (degrees, as [`super::SectorAngle`]'s).
     pub azimuth_deg: f64,
+    /// The height of the side's base (m): the median of its bins' lowest bottoms.
+    pub base: f64,
     /// The side's height above the base (m).
     pub height: f64,
     /// The distance of the foot from the axis (m).
     pub foot: f64,
     /// The flank's fitted angle (degrees).
     pub fit_deg: f64,
+    /// The standard error of the fitted angle (degrees): that of the line's slope from the
+    /// scatter of the crossings about it; NaN for a side too low for a fit.
+    pub fit_se_deg: f64,
     /// The steepest local slope of the flank (degrees).
     pub steepest_deg: f64,
     /// The fitted line from 20 % to 80 % of the height (two points, m), in the vertical
@@ -113,9 +119,11 @@ fn flank(side: Side, positions: &[Vector], radii: &[f64], d_max: f64) -> Option<
         let mean_deg = height.atan2(foot).to_degrees();
         return Some(Flank {
             azimuth_deg: side.azimuth_deg(),
+            base,
             height,
             foot,
             fit_deg: mean_deg,
+            fit_se_deg: f64::NAN,
             steepest_deg: mean_deg,
             line: [point(0.0, height), point(foot, 0.0)],
         });
@@ -139,12 +147,24 @@ fn flank(side: Side, positions: &[Vector], radii: &[f64], d_max: f64) -> Option<
     let ends = [0.2, 0.8].map(|f| f * height);
     Some(Flank {
         azimuth_deg: side.azimuth_deg(),
+        base,
         height,
         foot,
         fit_deg: angle_of(b),
+        fit_se_deg: slope_error(&crossings, a, b) / (1.0 + b * b) * 180.0 / PI,
         steepest_deg,
         line: ends.map(|h| point(a + b * h, h)),
     })
+}
+
+/// The standard error of the slope `b` of the line `a + b x` fitted to `points` (x, y): the
+/// residuals' variance over n - 2, over the spread of x.
+fn slope_error(points: &[(f64, f64)], a: f64, b: f64) -> f64 {
+    let n = points.len() as f64;
+    let mean_x = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let residuals: f64 = points.iter().map(|&(x, y)| (y - a - b * x).powi(2)).sum();
+    let spread: f64 = points.iter().map(|p| (p.0 - mean_x).powi(2)).sum();
+    (residuals / (n - 2.0) / spread).sqrt()
 }
 
 /// The profile bins of `side`'s grains whose top is above `floor` (m), from the axis to the
@@ -256,8 +276,19 @@ mod tests {
                 );
                 assert!((f.steepest_deg - slope).abs() < 1e-9, "{f:?}");
                 assert!((f.foot - (RUN + R)).abs() < 1e-12, "{f:?}");
+                assert!(f.fit_se_deg < 1e-6, "an exact cone has no scatter: {f:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_slope_error_is_the_textbook_one() {
+        // three points about the flat line 1/3: residuals 2/3 over one degree of freedom,
+        // over a spread of 2
+        let points = [(0.0, 0.0), (1.0, 1.0), (2.0, 0.0)];
+        let (a, b) = least_squares(&points).unwrap();
+        assert!((a - 1.0 / 3.0).abs() < 1e-15 && b.abs() < 1e-15);
+        assert!((slope_error(&points, a, b) - (1.0f64 / 3.0).sqrt()).abs() < 1e-15);
     }
 
     #[test]
