@@ -36,6 +36,10 @@ pub enum View {
     Perspective,
     /// A cut through the pile's axis (the plane y = 0), seen face on: the grains behind it.
     Cut,
+    /// From the side, orthographic: the whole pile's profile, its flanks drawn on it.
+    Side,
+    /// From above, orthographic: the spread.
+    Top,
 }
 
 /// How frames are drawn.
@@ -247,11 +251,28 @@ impl Framing {
                 };
                 (camera, 2.0 * distance * tan_y / h)
             }
-            (3, View::Cut) => {
+            (3, View::Cut | View::Side) => {
+                // the side view: a cut in front of every grain
+                let front = if style.view == View::Side {
+                    centre[1] - 100.0 * reach
+                } else {
+                    0.0
+                };
                 let camera = Camera::CutAway {
-                    origin: f32s([centre[0], 0.0, ortho_centre_height]),
+                    origin: f32s([centre[0], front, ortho_centre_height]),
                     normal: [0.0, -1.0, 0.0],
                     up: [0.0, 0.0, 1.0],
+                    half_width: half_width as f32,
+                };
+                (camera, 2.0 * half_width / w)
+            }
+            (3, View::Top) => {
+                // the spread's disc, `reach` in radius, fits the frame's height
+                let half_width = reach * aspect;
+                let camera = Camera::CutAway {
+                    origin: f32s([centre[0], centre[1], hi[up] + 100.0 * reach]),
+                    normal: [0.0, 0.0, 1.0],
+                    up: [0.0, 1.0, 0.0],
                     half_width: half_width as f32,
                 };
                 (camera, 2.0 * half_width / w)

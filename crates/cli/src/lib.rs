@@ -989,7 +989,7 @@ mod tests {
         assert_eq!(options.times, [0.0, 1.5]);
         for bad in [
             ["--color", "pink"],
-            ["--view", "top"],
+            ["--view", "below"],
             ["--size", "big"],
             ["--times", "-1"],
             ["--force-scale", "0"],

@@ -178,7 +178,7 @@ fn every_colour_mode_and_view_draws_a_3d_run() {
         ColorMode::Bridges,
         ColorMode::Coordination,
     ] {
-        for view in [View::Perspective, View::Cut] {
+        for view in [View::Perspective, View::Cut, View::Side, View::Top] {
             let again = render_run(&out, &options(color, size, view, &[0.02]))
                 .unwrap_or_else(|e| panic!("{color:?} {view:?}: {e:#}"));
             assert_eq!((again.frames, again.panels), (3, 1), "{color:?} {view:?}");
