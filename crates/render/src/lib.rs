@@ -220,36 +220,19 @@ pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, RenderError> {
 
 /// Writes `img` as PNG to `path` with the fast compression setting.
 ///
-/// The file is written beside `path` under a temporary name and renamed into place, so a reader
-/// (or an interrupted run) never sees a half-written frame.
+/// The file is written beside `path` as a temporary file of its own and renamed into place, so
+/// a reader (or an interrupted run) never sees a half-written frame.
 pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<(), RenderError> {
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("{} names no file", path.display()),
-        )
-    })?;
-    // Unique per process and call, so concurrent writers never share a temporary file.
-    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}-{n}.tmp", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let result = std::fs::File::create(&tmp)
-        .map_err(RenderError::from)
-        .and_then(|file| {
-            let mut out = std::io::BufWriter::new(file);
-            write_png(img, &mut out)?;
-            out.flush()?;
-            Ok(())
-        })
-        .and_then(|()| Ok(std::fs::rename(&tmp, path)?));
-    if result.is_err() {
-        // Best effort: the original error is the one worth reporting.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    let file = tempfile::NamedTempFile::new_in(dir)?;
+    let mut out = std::io::BufWriter::new(file);
+    write_png(img, &mut out)?;
+    let file = out.into_inner().map_err(|e| e.into_error())?;
+    file.persist(path).map_err(|e| e.error)?;
+    Ok(())
 }
 
 fn write_png(img: &image::RgbaImage, out: impl Write) -> Result<(), RenderError> {

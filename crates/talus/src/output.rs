@@ -495,12 +495,18 @@ fn open_series(path: &Path, resumed_at: Option<f64>) -> std::io::Result<std::fs:
     std::fs::OpenOptions::new().append(true).open(path)
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename, so that a killed run
-/// never leaves a half-written file.
+/// Writes `bytes` to `path` through a temporary file of its own in the same folder, synced to
+/// the disk, then renamed over `path`: a killed run leaves the old file or the new one, never
+/// a torn one, and two files written at once never share a temporary.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(tmp, path)
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    let mut file = tempfile::NamedTempFile::new_in(dir)?;
+    file.write_all(bytes)?;
+    file.as_file().sync_all()?;
+    file.persist(path).map(drop).map_err(|e| e.error)
 }
 
 /// The smallest grain radius (m), infinite without grains.
