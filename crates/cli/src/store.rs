@@ -206,6 +206,16 @@ mod tests {
         let binary = write(&dir, 3, &original).unwrap();
         assert_eq!(binary, dir.join("snapshots/snapshot_00003.bin"));
         assert_eq!(read(&binary).unwrap(), original);
+        #[cfg(unix)]
+        {
+            // as readable as a file created in place, whatever the umask
+            use std::os::unix::fs::PermissionsExt;
+            let plain = dir.join("plain");
+            std::fs::write(&plain, b"x").unwrap();
+            let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode(&binary), mode(&plain));
+            std::fs::remove_file(plain).unwrap();
+        }
         let json = dir.join("snapshots/snapshot_00004.json");
         std::fs::write(&json, serde_json::to_vec(&original).unwrap()).unwrap();
         assert_eq!(read(&json).unwrap(), original);

@@ -227,7 +227,11 @@ pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<(), RenderError> 
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    let file = tempfile::NamedTempFile::new_in(dir)?;
+    let mut builder = tempfile::Builder::new();
+    // readable as a file created in place is (0666 less the umask), not the owner's only
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let file = builder.tempfile_in(dir)?;
     let mut out = std::io::BufWriter::new(file);
     write_png(img, &mut out)?;
     let file = out.into_inner().map_err(|e| e.into_error())?;

@@ -188,12 +188,12 @@ struct Labels<'a> {
     font_px: f64,
 }
 
-/// A tick's text: scientific where asked; on a log axis, only at 1, 2 and 5 times a power of
+/// A tick's text: scientific where asked; on a log axis, only at 1, 2, 3 and 5 times a power of
 /// ten (plotters puts a tick at every digit, whose texts run into each other).
 fn tick_text(v: f64, scientific: bool, log: bool) -> String {
     let mantissa = v / 10f64.powf(v.log10().floor());
     if log
-        && ![1.0, 2.0, 5.0, 10.0]
+        && ![1.0, 2.0, 3.0, 5.0, 10.0]
             .iter()
             .any(|m| (mantissa - m).abs() < 1e-6 * m)
     {
