@@ -234,3 +234,23 @@ fn run_refuses_a_folder_holding_a_run_and_replaces_it_whole_with_force() {
     );
     assert!(summary.is_file());
 }
+
+#[test]
+fn a_deposit_that_does_not_settle_says_what_to_change() {
+    let dir = setup("cli-unsettled", None);
+    let text = std::fs::read_to_string(dir.join("pile.toml")).unwrap();
+    let before = text.split("[expect]").next().unwrap();
+    let unsettled = format!("{before}\n[settle]\nspeed = 1e-9\nmax_time = 0.01\n");
+    std::fs::write(dir.join("pile.toml"), unsettled).unwrap();
+    let (ok, text) = talus(&dir, &["run", "pile.toml", "--no-render", "--out", "out"]);
+    assert!(!ok, "{text}");
+    assert!(
+        text.contains("pile.toml: settle: the deposit did not settle"),
+        "{text}"
+    );
+    assert!(
+        text.contains("after 0.01 s, above settle.speed = 1e-9 m/s"),
+        "{text}"
+    );
+    assert!(text.contains("settle.max_time"), "{text}");
+}

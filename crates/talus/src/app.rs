@@ -150,13 +150,15 @@ pub struct Settled {
 /// A deposit that was still moving at `settle.max_time`.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[error(
-    "the deposit did not settle: its grains still move at {speed:.3e} m/s (root mean square) after {time} s"
+    "the deposit did not settle: its grains still move at {speed:.3e} m/s (root mean square) after {time} s, above settle.speed = {threshold:e} m/s; give it a longer settle.max_time or a larger settle.speed"
 )]
 pub struct SettleError {
     /// Simulated time (s).
     pub time: f64,
     /// Root-mean-square speed of the grains (m/s).
     pub speed: f64,
+    /// The speed it had to fall below (m/s).
+    pub threshold: f64,
 }
 
 /// A simulation: the world of entities, the shared resources and the schedule.
@@ -343,6 +345,7 @@ impl App {
                 return Err(SettleError {
                     time: self.resources.clock.time_to_print(),
                     speed: rms_speed(self),
+                    threshold: settle.speed,
                 });
             }
         }
