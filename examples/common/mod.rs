@@ -116,10 +116,11 @@ pub fn plot(
     x_label: &str,
     y_label: &str,
     series: Vec<(String, Vec<(f64, f64)>)>,
-) -> Result<(), talus_render::RenderError> {
+) -> Result<(), Box<dyn std::error::Error>> {
     use talus_render::plot::{PlotAxis, line_plot};
     let (x, y) = (PlotAxis::linear(x_label), PlotAxis::linear(y_label));
-    line_plot(path, title, x, y, &series, (900, 600))
+    let image = line_plot(title, x, y, &series, (900, 600))?;
+    Ok(talus_cli::store::save_png(&image, path)?)
 }
 
 /// `(x, y)` points of two columns of `table`.

@@ -106,8 +106,17 @@ pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
 
 /// The `final` object of a `summary.json`.
 pub(crate) fn read_final(summary: &Path) -> Result<serde_json::Value> {
-    let json: serde_json::Value = serde_json::from_str(&crate::read(summary)?)
-        .with_context(|| format!("{}: not JSON", summary.display()))?;
+    final_of(&read_summary(summary)?, summary)
+}
+
+/// A `summary.json`, whole.
+pub(crate) fn read_summary(summary: &Path) -> Result<serde_json::Value> {
+    serde_json::from_str(&crate::read(summary)?)
+        .with_context(|| format!("{}: not JSON", summary.display()))
+}
+
+/// The `final` object of `json`, read from `summary`.
+pub(crate) fn final_of(json: &serde_json::Value, summary: &Path) -> Result<serde_json::Value> {
     match json.get("final") {
         Some(last) => Ok(last.clone()),
         None => bail!("{}: no `final` object", summary.display()),

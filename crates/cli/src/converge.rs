@@ -374,15 +374,15 @@ fn plot_angles(study: &Study, settings: &[Setting], path: &Path) -> Result<()> {
             series.push((format!("sectors' flank, dt = {dt:e} s"), sectors));
         }
     }
-    talus_render::plot::line_plot(
-        path,
+    let image = talus_render::plot::line_plot(
         "final angles against the solver's tolerance",
         PlotAxis::log(study.key),
         PlotAxis::linear("angle, left and right averaged (deg)"),
         &series,
         crate::figures::PLOT_SIZE,
     )
-    .with_context(|| format!("cannot draw {}", path.display()))
+    .with_context(|| format!("cannot draw {}", path.display()))?;
+    crate::store::save_png(&image, path)
 }
 
 #[cfg(test)]

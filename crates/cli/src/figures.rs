@@ -101,7 +101,7 @@ pub fn evolution(
         .collect::<Result<Vec<_>>>()?;
     let columns = talus_render::figure::evolution_columns(style.size);
     let figure = talus_render::figure::evolution(&panels, columns, caption.as_deref());
-    talus_render::save_png(&figure, path)?;
+    store::save_png(&figure, path)?;
     Ok(panels.len())
 }
 
@@ -118,7 +118,7 @@ pub fn final_pile(
     let mut frame = frames::frame(last, framing, style);
     let (left, right) = flank_slopes(last, scenario)?;
     frames::draw_slopes(&mut frame, framing, left, right);
-    talus_render::save_png(&renderer.render(&frame)?, path)?;
+    store::save_png(&renderer.render(&frame)?, path)?;
     Ok(())
 }
 
@@ -217,7 +217,10 @@ pub fn plots(series: &Path, dir: &Path, r_min: Option<f64>) -> Result<Vec<PathBu
     let mut written = Vec::new();
     for plot in &plots {
         let path = dir.join(format!("{}.png", plot.key));
-        talus_render::plot::panels(&path, &[plot.chart()], 1, PLOT_SIZE)?;
+        store::save_png(
+            &talus_render::plot::panels(&[plot.chart()], 1, PLOT_SIZE)?,
+            &path,
+        )?;
         written.push(path);
     }
     let overview: Vec<Chart> = OVERVIEW
@@ -227,7 +230,10 @@ pub fn plots(series: &Path, dir: &Path, r_min: Option<f64>) -> Result<Vec<PathBu
         .collect();
     if !overview.is_empty() {
         let path = dir.join("overview.png");
-        talus_render::plot::panels(&path, &overview, 3, OVERVIEW_SIZE)?;
+        store::save_png(
+            &talus_render::plot::panels(&overview, 3, OVERVIEW_SIZE)?,
+            &path,
+        )?;
         written.push(path);
     }
     Ok(written)

@@ -789,8 +789,7 @@ impl Recorder {
         let started = Instant::now();
         let image = renderer.render(&frames::frame(snapshot, framing, style))?;
         let frame = store::frame_path(&self.rundir, index);
-        talus_render::save_png(&image, &frame)
-            .with_context(|| format!("cannot write {}", frame.display()))?;
+        store::save_png(&image, &frame)?;
         self.drawing += started.elapsed();
         self.frames += 1;
         Ok(())

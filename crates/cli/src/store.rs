@@ -77,6 +77,11 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// Writes `image` as a PNG to `path` through [`write_atomic`].
+pub fn save_png(image: &talus_render::RgbaImage, path: &Path) -> Result<()> {
+    write_atomic(path, &talus_render::encode_png(image)?)
+}
+
 /// Reads a snapshot file, binary or (from an older run) JSON.
 pub fn read(path: &Path) -> Result<Snapshot> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;

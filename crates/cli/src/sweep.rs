@@ -14,7 +14,7 @@ use talus_render::plot::PlotAxis;
 use toml::Value;
 
 use crate::Scenario;
-use crate::check::{number, read_final};
+use crate::check::{final_of, number, read_summary};
 
 /// Short names of keys for `--set`: `(alias, dotted path)`.
 pub const ALIASES: &[(&str, &str)] = &[
@@ -213,7 +213,8 @@ fn completed(dir: &Path, text: &str) -> bool {
 /// The results of the run in `dir`, made with `settings`.
 fn read_point(dir: &Path, settings: &[Value]) -> Result<PointResult> {
     let summary = dir.join("summary.json");
-    let last = read_final(&summary)?;
+    let json = read_summary(&summary)?;
+    let last = final_of(&json, &summary)?;
     let observables = last.get("observables").cloned().unwrap_or_default();
     let finals = COLUMNS
         .iter()
@@ -227,8 +228,6 @@ fn read_point(dir: &Path, settings: &[Value]) -> Result<PointResult> {
         Some(_) => Some(number(&last, &summary, GRAINS_LOST)?),
         None => None,
     };
-    let json: serde_json::Value = serde_json::from_str(&crate::read(&summary)?)
-        .with_context(|| format!("{}: not JSON", summary.display()))?;
     let perf = json.get("perf").cloned().unwrap_or_default();
     let perf = |name: &str| {
         let value = perf.get(name).and_then(serde_json::Value::as_f64);
@@ -487,14 +486,14 @@ fn plot(axes: &[Axis], points: &[PointResult], path: &Path) -> Result<Option<Pat
         series.push(line("right", |p| p[2]));
         series.push(line("mean", |p| 0.5 * (p[1] + p[2])));
     }
-    talus_render::plot::line_plot(
-        path,
+    let image = talus_render::plot::line_plot(
         "final flank angles",
         PlotAxis::linear(&axes[0].name),
         PlotAxis::linear("angle (deg)"),
         &series,
         crate::figures::PLOT_SIZE,
     )?;
+    crate::store::save_png(&image, path)?;
     Ok(Some(path.to_owned()))
 }
 

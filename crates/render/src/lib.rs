@@ -27,8 +27,8 @@ mod text;
 mod view;
 
 use std::io::Write;
-use std::path::Path;
 
+pub use image::RgbaImage;
 pub use renderer::{Backend, Renderer, RendererOptions};
 
 /// Everything drawn in one image.
@@ -216,27 +216,6 @@ pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, RenderError> {
     let mut bytes = Vec::with_capacity(img.as_raw().len() / 4);
     write_png(img, &mut bytes)?;
     Ok(bytes)
-}
-
-/// Writes `img` as PNG to `path` with the fast compression setting.
-///
-/// The file is written beside `path` as a temporary file of its own and renamed into place, so
-/// a reader (or an interrupted run) never sees a half-written frame.
-pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<(), RenderError> {
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    let mut builder = tempfile::Builder::new();
-    // readable as a file created in place is (0666 less the umask), not the owner's only
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let file = builder.tempfile_in(dir)?;
-    let mut out = std::io::BufWriter::new(file);
-    write_png(img, &mut out)?;
-    let file = out.into_inner().map_err(|e| e.into_error())?;
-    file.persist(path).map_err(|e| e.error)?;
-    Ok(())
 }
 
 fn write_png(img: &image::RgbaImage, out: impl Write) -> Result<(), RenderError> {

@@ -1,13 +1,14 @@
 //! Line plots of time series, drawn with plotters and the embedded DejaVu font.
 
-use std::path::Path;
 use std::sync::LazyLock;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::{RenderError, save_png};
+use image::RgbaImage;
+
+use crate::RenderError;
 
 /// Family name the embedded font is registered under in plotters.
 const FAMILY: &str = "sans-serif";
@@ -81,34 +82,32 @@ pub struct Chart<'a> {
     pub series: &'a [(String, Vec<(f64, f64)>)],
 }
 
-/// Draws the named `series` of `(x, y)` points as lines with a legend and writes a PNG of
-/// `size` (width, height) pixels to `path`. Axes span the points they can show (NaNs, and
-/// values not positive on a log axis, are skipped).
+/// Draws the named `series` of `(x, y)` points as lines with a legend into an image of
+/// `size` (width, height) pixels. Axes span the points they can show (NaNs, and values not
+/// positive on a log axis, are skipped).
 pub fn line_plot(
-    path: &Path,
     title: &str,
     x: PlotAxis,
     y: PlotAxis,
     series: &[(String, Vec<(f64, f64)>)],
     size: (u32, u32),
-) -> Result<(), RenderError> {
+) -> Result<RgbaImage, RenderError> {
     let chart = Chart {
         title,
         x,
         y,
         series,
     };
-    panels(path, &[chart], 1, size)
+    panels(&[chart], 1, size)
 }
 
-/// Draws `charts` as panels of a grid `columns` wide, filled row by row, into one PNG of
-/// `size` pixels at `path`.
+/// Draws `charts` as panels of a grid `columns` wide, filled row by row, into one image of
+/// `size` pixels.
 pub fn panels(
-    path: &Path,
     charts: &[Chart],
     columns: usize,
     size: (u32, u32),
-) -> Result<(), RenderError> {
+) -> Result<RgbaImage, RenderError> {
     FONT.clone().map_err(RenderError::Plot)?;
     let (w, h) = size;
     if w == 0 || h == 0 || charts.is_empty() || columns == 0 {
@@ -128,11 +127,8 @@ pub fn panels(
         }
         root.present().map_err(plot_error)?;
     }
-    let rgba = image::DynamicImage::ImageRgb8(
-        image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the plot"),
-    )
-    .into_rgba8();
-    save_png(&rgba, path)
+    let rgb = image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the plot");
+    Ok(image::DynamicImage::ImageRgb8(rgb).into_rgba8())
 }
 
 fn plot_error(e: impl std::fmt::Display) -> RenderError {

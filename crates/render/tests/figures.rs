@@ -57,6 +57,14 @@ fn evolution_of_five_panels_has_the_layout_size() {
     assert!(inked, "no caption drawn");
 }
 
+/// Writes `plot` as a PNG to `path`, reads it back and checks its `size`.
+fn assert_png_reads_back(plot: &RgbaImage, path: &std::path::Path, size: (u32, u32)) {
+    let png = talus_render::encode_png(plot).expect("encode");
+    std::fs::write(path, png).expect("write the plot");
+    let img = image::open(path).expect("read the plot back");
+    assert_eq!((img.width(), img.height()), size);
+}
+
 #[test]
 fn line_plot_writes_a_png_of_the_requested_size() {
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("line_plot.png");
@@ -74,8 +82,7 @@ fn line_plot_writes_a_png_of_the_requested_size() {
                 .collect(),
         ),
     ];
-    line_plot(
-        &path,
+    let plot = line_plot(
         "Angle of repose",
         PlotAxis::linear("t (s)"),
         PlotAxis::linear("angle (deg)"),
@@ -83,8 +90,7 @@ fn line_plot_writes_a_png_of_the_requested_size() {
         (640, 400),
     )
     .expect("plot");
-    let img = image::open(&path).expect("read the plot back");
-    assert_eq!((img.width(), img.height()), (640, 400));
+    assert_png_reads_back(&plot, &path, (640, 400));
 }
 
 #[test]
@@ -102,8 +108,7 @@ fn a_log_axis_leaves_out_the_values_it_cannot_show() {
             })
             .collect(),
     )];
-    line_plot(
-        &path,
+    let plot = line_plot(
         "Kinetic energy",
         PlotAxis::linear("t (s)"),
         PlotAxis::log("kinetic energy (J)"),
@@ -111,6 +116,5 @@ fn a_log_axis_leaves_out_the_values_it_cannot_show() {
         (640, 400),
     )
     .expect("plot");
-    let img = image::open(&path).expect("read the plot back");
-    assert_eq!((img.width(), img.height()), (640, 400));
+    assert_png_reads_back(&plot, &path, (640, 400));
 }

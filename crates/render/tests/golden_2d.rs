@@ -74,7 +74,8 @@ fn scene_2d_matches_reference_image() {
     let img = renderer.render(&scene()).expect("render");
     let path = reference();
     if std::env::var_os("TALUS_BLESS").is_some_and(|v| v == "1") {
-        talus_render::save_png(&img, &path).expect("write reference");
+        let png = talus_render::encode_png(&img).expect("encode");
+        std::fs::write(&path, png).expect("write reference");
         return;
     }
     let expected = image::open(&path)
@@ -98,7 +99,8 @@ fn scene_2d_matches_reference_image() {
     let fraction = differing as f64 / f64::from(img.width() * img.height());
     if fraction > MAX_DIFFERING {
         let actual = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scene_2d.actual.png");
-        talus_render::save_png(&img, &actual).expect("write actual image");
+        let png = talus_render::encode_png(&img).expect("encode");
+        std::fs::write(&actual, png).expect("write actual image");
         panic!(
             "{:.2} % of pixels differ from {} (allowed {:.2} %) on {}; actual image: {}",
             100.0 * fraction,
