@@ -70,6 +70,50 @@ fn has_expect(path: &Path) -> Result<bool> {
     Ok(table.contains_key("expect"))
 }
 
+/// Wall-clock (s) per grain and time step, settling included, in 2D and 3D: the quick presets'
+/// runs on this project's 2-core machine (2 000 discs for 2 s: about 120 s; 2 000 spheres:
+/// about 360 s). For an estimate only.
+const GRAIN_STEP_S: [f64; 2] = [3.0e-6, 9.0e-6];
+
+/// How long `talus check` of `files` into `runs` should take (s), and how that was found:
+/// each scenario's last check in `runs` where one completed (its simulation time), else its
+/// grains and steps at [`GRAIN_STEP_S`].
+pub fn estimate(files: &[PathBuf], runs: &Path) -> Result<(f64, String)> {
+    let (mut total, mut measured) = (0.0, 0);
+    for file in files {
+        let last = runs
+            .join(file.file_stem().unwrap_or_default())
+            .join("summary.json");
+        let wall = read_summary(&last).ok().and_then(|json| {
+            let completed = json.get("status")? == "completed";
+            let perf = json["perf"]["wall_s"].as_f64()?;
+            let settle = json["settle"]["wall_s"].as_f64().unwrap_or(0.0);
+            completed.then_some(perf + settle)
+        });
+        total += match wall {
+            Some(wall) => {
+                measured += 1;
+                wall
+            }
+            None => {
+                let scenario = Scenario::parse(file, &crate::read(file)?)?;
+                let (grains, steps) = scenario.size()?;
+                grains as f64 * steps as f64 * GRAIN_STEP_S[scenario.dim() - 2]
+            }
+        };
+    }
+    let how = match measured {
+        0 => "from their grains and steps".to_owned(),
+        n if n == files.len() => format!("as their last check in {} took", runs.display()),
+        n => format!(
+            "{n} as their last check in {} took, {} from their grains and steps",
+            runs.display(),
+            files.len() - n
+        ),
+    };
+    Ok((total, how))
+}
+
 /// Runs each of `files` into `runs/<scenario name>` (data only) and checks its final values
 /// against its `[expect]` table: a row per expectation, in file order. A scenario without
 /// expectations, or that fails to run, is an error.
@@ -82,7 +126,13 @@ pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
             bail!("{}: expect: no [expect] table to check", file.display());
         }
         let out = runs.join(file.file_stem().unwrap_or_default());
-        crate::run_data(file, &text, &out, crate::Start::Replace)?;
+        crate::run_data(
+            file,
+            &text,
+            &out,
+            &crate::RunOptions::default(),
+            crate::Start::Replace,
+        )?;
         let summary = out.join("summary.json");
         let last = read_final(&summary)?;
         for (name, expected, tolerance) in expectations {
@@ -181,5 +231,41 @@ fn cell(v: f64) -> String {
         format!("{v:.4}")
     } else {
         format!("{v:.4e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_estimate_takes_the_last_completed_check_else_the_grains_and_steps() {
+        let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/small-pile.toml");
+        let runs = std::env::temp_dir().join(format!("talus-estimate-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&runs);
+        // 120 discs, 0.25 s at 2e-4 s: 1 250 steps
+        let from_size = 120.0 * 1250.0 * GRAIN_STEP_S[0];
+        let (first, how) = estimate(std::slice::from_ref(&fixture), &runs).unwrap();
+        assert!((first - from_size).abs() < 1e-12, "{first}");
+        assert_eq!(how, "from their grains and steps");
+        let summary = |status: &str| {
+            format!(
+                r#"{{"status": "{status}", "perf": {{"wall_s": 100.0}}, "settle": {{"wall_s": 20.0}}}}"#
+            )
+        };
+        let dir = runs.join("small-pile");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("summary.json"), summary("interrupted")).unwrap();
+        let (interrupted, _) = estimate(std::slice::from_ref(&fixture), &runs).unwrap();
+        assert!(
+            (interrupted - from_size).abs() < 1e-12,
+            "an unfinished run is no measure"
+        );
+        std::fs::write(dir.join("summary.json"), summary("completed")).unwrap();
+        let two = [fixture.clone(), fixture];
+        let (last, how) = estimate(&two, &runs).unwrap();
+        assert_eq!(last, 240.0);
+        assert!(how.starts_with("as their last check"), "{how}");
+        std::fs::remove_dir_all(&runs).unwrap();
     }
 }

@@ -79,11 +79,19 @@ enum Command {
         /// plots or movie. `talus render` can draw them later.
         #[arg(long)]
         no_render: bool,
+        /// Which output intervals keep their snapshot and VTK files: `every`, every Nth (`N`)
+        /// or `none`. Those of the evolution figure's --times and of the end are kept
+        /// whatever it says (the figures, `talus render` and `talus measure` read them); a
+        /// frame is drawn at every interval.
+        #[arg(long, value_name = "every|N|none", default_value = store::Cadence::DEFAULT,
+              value_parser = store::Cadence::parse)]
+        snapshots: store::Cadence,
         #[command(flatten)]
         render: RenderArgs,
     },
-    /// Run scenarios and compare their final values with their [expect] tables: prints a
-    /// table and fails when any value is off.
+    /// Run scenarios and compare their final values with their [expect] tables: prints how
+    /// long it should take (each scenario's last check, or its size), then a table, and fails
+    /// when any value is off. The five quick presets take about 20 minutes on 2 cores.
     Check {
         /// The scenarios. Default: every assets/scenarios/quick-*.toml with an [expect] table.
         files: Vec<PathBuf>,
@@ -270,6 +278,16 @@ impl Default for RenderOptions {
     }
 }
 
+/// How a run records itself.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunOptions {
+    /// How its frames and figures are drawn; the figure's times are also output times of the
+    /// run, so that its panels are the states at those times.
+    pub render: RenderOptions,
+    /// Which of its output intervals keep their snapshot.
+    pub snapshots: store::Cadence,
+}
+
 /// What was drawn into a run folder.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Outputs {
@@ -332,7 +350,7 @@ pub fn main() -> Result<()> {
         None => {
             let (path, text) = DEFAULT_SCENARIO;
             let path = Path::new(path);
-            run_default(path, text, &RenderOptions::default())
+            run_default(path, text, &RunOptions::default())
         }
         Some(Command::Run {
             scenario,
@@ -340,10 +358,14 @@ pub fn main() -> Result<()> {
             resume,
             force,
             no_render,
+            snapshots,
             render,
             ..
         }) => {
-            let options = render.options()?;
+            let options = RunOptions {
+                render: render.options()?,
+                snapshots,
+            };
             let (scenario, out, start) = match (scenario, resume) {
                 (_, Some(rundir)) => (rundir.join(measure::SCENARIO), rundir, Start::Resume),
                 (Some(scenario), None) => {
@@ -355,7 +377,7 @@ pub fn main() -> Result<()> {
             };
             let text = read(&scenario)?;
             if no_render {
-                run_data(&scenario, &text, &out, start)
+                run_data(&scenario, &text, &out, &options, start)
             } else {
                 let outputs = run_scenario(&scenario, &text, &out, &options, start)?;
                 report(&out, &outputs);
@@ -368,6 +390,12 @@ pub fn main() -> Result<()> {
             } else {
                 files
             };
+            let (estimate, how) = check::estimate(&files, &out)?;
+            println!(
+                "checking {} scenarios: about {:.0} min ({how})",
+                files.len(),
+                (estimate / 60.0).ceil()
+            );
             let rows = check::check(&files, &out)?;
             print!("{}", check::table(&rows));
             let failed = rows.iter().filter(|r| !r.passed()).count();
@@ -507,7 +535,7 @@ fn folder_of(root: &Path, path: &Path) -> PathBuf {
 
 /// The default pile (`talus` with no command), rendered into `renders/<scenario name>`: the
 /// README's main job, whose folder is its own (each run replaces it).
-fn run_default(path: &Path, text: &str, options: &RenderOptions) -> Result<()> {
+fn run_default(path: &Path, text: &str, options: &RunOptions) -> Result<()> {
     let out = folder_of(Path::new("renders"), path);
     let outputs = run_scenario(path, text, &out, options, Start::Replace)?;
     report(&out, &outputs);
@@ -533,7 +561,7 @@ pub fn run_scenario(
     path: &Path,
     text: &str,
     out: &Path,
-    options: &RenderOptions,
+    options: &RunOptions,
     start: Start,
 ) -> Result<Outputs> {
     run_scenario_with(path, text, out, options, Renderer::new(), start)
@@ -544,7 +572,7 @@ pub fn run_scenario_with(
     path: &Path,
     text: &str,
     out: &Path,
-    options: &RenderOptions,
+    options: &RunOptions,
     renderer: Result<Renderer, RenderError>,
     start: Start,
 ) -> Result<Outputs> {
@@ -558,24 +586,22 @@ pub fn run_scenario_with(
             None
         }
     };
-    simulate(path, text, scenario, out, options.style, renderer, start)?.finish(&options.times)
+    simulate(path, text, scenario, out, options, renderer, start)?.finish(&options.render.times)
 }
 
 /// Runs the scenario `text` (read from `path`) into the run folder `out` writing only its
-/// data: `series.csv`, `summary.json` and the snapshots (for a later `talus render`).
-pub fn run_data(path: &Path, text: &str, out: &Path, start: Start) -> Result<()> {
+/// data: `series.csv`, `summary.json`, the snapshots and their VTK files (for a later
+/// `talus render`, whose figure times `options` names).
+pub fn run_data(
+    path: &Path,
+    text: &str,
+    out: &Path,
+    options: &RunOptions,
+    start: Start,
+) -> Result<()> {
     let scenario = Scenario::parse(path, text)?;
     scenario.check(path)?;
-    simulate(
-        path,
-        text,
-        scenario,
-        out,
-        FrameStyle::default(),
-        None,
-        start,
-    )
-    .map(drop)
+    simulate(path, text, scenario, out, options, None, start).map(drop)
 }
 
 /// Runs `scenario` (the `text` read from `path`) into `out` with a progress bar, recording its snapshots (and frames, with a
@@ -585,7 +611,7 @@ fn simulate(
     text: &str,
     scenario: Scenario,
     out: &Path,
-    style: FrameStyle,
+    options: &RunOptions,
     renderer: Option<Renderer>,
     start: Start,
 ) -> Result<Recorder> {
@@ -603,6 +629,7 @@ fn simulate(
         // a checkpoint of the settling has no snapshot before it: the recording starts anew
         Start::Resume => scenario.checkpoint_time(out)?,
     };
+    let style = options.render.style;
     let mut recorder = match resumed_at {
         None => {
             vtk::prepare(out)?;
@@ -610,6 +637,7 @@ fn simulate(
         }
         Some(at) => Recorder::resume(out, style, renderer, scenario.clone(), at)?,
     };
+    recorder.cadence = options.snapshots;
     stop_runs_on_signals()?;
     // Kept first, so that a killed run's snapshots can still be measured.
     store::write_atomic(&out.join(measure::SCENARIO), text.as_bytes())?;
@@ -629,14 +657,17 @@ fn simulate(
             "t = {:.3} / {:.3} s, {rate:.0} steps/s",
             s.time, s.duration
         ));
-        recorder.record(snapshot);
+        recorder.record(&s, snapshot);
     };
     macro_rules! go {
         ($engine:ident, $scenario:expr) => {{
             let on_output = |s: $engine::output::RunStatus, x: &Snapshot| on_output(s.into(), x);
+            let times = &options.render.times;
             let s = match start {
-                Start::New | Start::Replace => $engine::output::run($scenario, out, on_output),
-                Start::Resume => $engine::output::resume($scenario, out, on_output),
+                Start::New | Start::Replace => {
+                    $engine::output::run($scenario, out, times, on_output)
+                }
+                Start::Resume => $engine::output::resume($scenario, out, times, on_output),
             }?;
             (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
         }};
@@ -672,7 +703,11 @@ pub fn render_run(rundir: &Path, options: &RenderOptions) -> Result<Outputs> {
     );
     for (index, path) in snapshots {
         let snapshot = store::read(&path)?;
-        recorder.draw(index, path, &snapshot)?;
+        let time = snapshot.time;
+        if let Some(interval) = recorder.scenario.interval_at(time) {
+            recorder.draw(interval, &snapshot)?;
+        }
+        recorder.stored.push(Stored { index, path, time });
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -689,6 +724,11 @@ struct Recorder {
     /// Fixed by the first snapshot.
     framing: Option<Framing>,
     stored: Vec<Stored>,
+    /// Which output intervals keep their snapshot.
+    cadence: store::Cadence,
+    /// The time (s) of the last output recorded, the checkpoint's when a run resumes: an
+    /// output no later is not recorded again.
+    recorded_to: Option<f64>,
     frames: usize,
     drawing: Duration,
     /// The first failure of [`Recorder::record`], which cannot stop the simulation: returned
@@ -719,15 +759,17 @@ impl Recorder {
             renderer,
             framing: None,
             stored: Vec::new(),
+            cadence: store::Cadence::default(),
+            recorded_to: None,
             frames: 0,
             drawing: Duration::ZERO,
             error: None,
         })
     }
 
-    /// A recorder that goes on after the snapshots of `rundir` up to `time` (s), the time of
-    /// its checkpoint; the later ones, written after it by the interrupted run, are removed
-    /// with their frames.
+    /// A recorder that goes on after the outputs of `rundir` up to `time` (s), the time of
+    /// its checkpoint; the later snapshots and frames, written after it by the interrupted
+    /// run, are removed.
     fn resume(
         rundir: &Path,
         style: FrameStyle,
@@ -735,50 +777,72 @@ impl Recorder {
         scenario: Scenario,
         time: f64,
     ) -> Result<Recorder> {
+        let last_frame = scenario.interval_at(time).unwrap_or(0);
         let mut recorder = Recorder::new(rundir, style, renderer, scenario)?;
+        recorder.recorded_to = Some(time);
         for (index, path) in store::list(rundir)? {
             let snapshot = store::read(&path)?;
             if snapshot.time > time {
                 store::remove(&path)?;
-                store::remove(&store::frame_path(rundir, index))?;
                 continue;
             }
             if recorder.framing.is_none() {
                 recorder.framing = Some(Framing::new(&snapshot, &recorder.style));
             }
-            recorder.frames += usize::from(store::frame_path(rundir, index).is_file());
             recorder.stored.push(Stored {
                 index,
                 path,
                 time: snapshot.time,
             });
         }
+        for (number, path) in store::frames(rundir)? {
+            if u64::from(number) > last_frame {
+                store::remove(&path)?;
+            } else {
+                recorder.frames += 1;
+            }
+        }
         Ok(recorder)
     }
 
-    /// Stores `snapshot` as the next one, draws it and writes its VTK files; a failure is kept
-    /// for [`Recorder::finish`] and ends the recording. A snapshot no later than the last one
-    /// stored (the checkpoint's, when a run resumes) is not stored again.
-    fn record(&mut self, snapshot: &Snapshot) {
-        if self.error.is_some() || self.stored.last().is_some_and(|s| snapshot.time <= s.time) {
+    /// Records the output `status` of a run: stores `snapshot` with its VTK files where the
+    /// cadence keeps it (always at a figure's time and at the end), and draws it as the frame
+    /// of its output interval. A failure is kept for [`Recorder::finish`] and ends the
+    /// recording. An output no later than the last one recorded (the checkpoint's, when a run
+    /// resumes) is not recorded again.
+    fn record(&mut self, status: &RunStatus, snapshot: &Snapshot) {
+        if self.error.is_some() || self.recorded_to.is_some_and(|t| snapshot.time <= t) {
             return;
         }
-        let index = self.stored.last().map_or(0, |s| s.index + 1);
-        let result = store::write(&self.rundir, index, snapshot)
-            .and_then(|path| self.draw(index, path, snapshot))
-            .and_then(|()| vtk::write(&self.rundir, &self.stored, snapshot));
+        self.recorded_to = Some(snapshot.time);
+        let kept =
+            status.extra || status.last || status.interval.is_some_and(|k| self.cadence.keeps(k));
+        let mut result = Ok(());
+        if kept {
+            result = self.store(snapshot);
+        }
+        if let Some(interval) = status.interval {
+            result = result.and_then(|()| self.draw(interval, snapshot));
+        }
         if let Err(e) = result {
             self.error = Some(e);
         }
     }
 
-    /// Draws snapshot `index` (stored at `path`) as its frame, when there is a renderer.
-    fn draw(&mut self, index: u32, path: PathBuf, snapshot: &Snapshot) -> Result<()> {
+    /// Stores `snapshot` as the next snapshot, with its VTK files.
+    fn store(&mut self, snapshot: &Snapshot) -> Result<()> {
+        let index = self.stored.last().map_or(0, |s| s.index + 1);
+        let path = store::write(&self.rundir, index, snapshot)?;
         self.stored.push(Stored {
             index,
             path,
             time: snapshot.time,
         });
+        vtk::write(&self.rundir, &self.stored, snapshot)
+    }
+
+    /// Draws `snapshot` as the frame of output interval `interval`, when there is a renderer.
+    fn draw(&mut self, interval: u64, snapshot: &Snapshot) -> Result<()> {
         let Some(renderer) = &mut self.renderer else {
             return Ok(());
         };
@@ -788,7 +852,7 @@ impl Recorder {
             .get_or_insert_with(|| Framing::new(snapshot, style));
         let started = Instant::now();
         let image = renderer.render(&frames::frame(snapshot, framing, style))?;
-        let frame = store::frame_path(&self.rundir, index);
+        let frame = store::frame_path(&self.rundir, interval);
         store::save_png(&image, &frame)?;
         self.drawing += started.elapsed();
         self.frames += 1;
@@ -903,6 +967,9 @@ struct RunStatus {
     duration: f64,
     steps: u64,
     settling: bool,
+    interval: Option<u64>,
+    extra: bool,
+    last: bool,
 }
 
 impl From<talus2d::output::RunStatus> for RunStatus {
@@ -912,6 +979,9 @@ impl From<talus2d::output::RunStatus> for RunStatus {
             duration: s.duration,
             steps: s.steps,
             settling: s.settling,
+            interval: s.interval,
+            extra: s.extra,
+            last: s.last,
         }
     }
 }
@@ -923,6 +993,9 @@ impl From<talus3d::output::RunStatus> for RunStatus {
             duration: s.duration,
             steps: s.steps,
             settling: s.settling,
+            interval: s.interval,
+            extra: s.extra,
+            last: s.last,
         }
     }
 }

@@ -107,6 +107,33 @@ impl Scenario {
         Scenario::parse(&path, &text)
     }
 
+    /// The number of the output interval that ends at the time `time` (s) of a run of this
+    /// scenario (the number of its frame), or `None` where none ends.
+    pub fn interval_at(&self, time: f64) -> Option<u64> {
+        match self {
+            Scenario::Two(s) => {
+                talus2d::output::Schedule::of(s).interval_at((time / s.dt).round() as u64)
+            }
+            Scenario::Three(s) => {
+                talus3d::output::Schedule::of(s).interval_at((time / s.dt).round() as u64)
+            }
+        }
+    }
+
+    /// The grains and the time steps (after the settling) of a run of it, built once.
+    pub fn size(&self) -> Result<(usize, u64)> {
+        Ok(match self {
+            Scenario::Two(s) => (
+                s.build()?.grain_count(),
+                talus2d::output::Schedule::of(s).total_steps,
+            ),
+            Scenario::Three(s) => (
+                s.build()?.grain_count(),
+                talus3d::output::Schedule::of(s).total_steps,
+            ),
+        })
+    }
+
     /// Number of dimensions.
     pub fn dim(&self) -> usize {
         match self {

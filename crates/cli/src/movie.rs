@@ -10,7 +10,8 @@ pub const FILE: &str = "movie.mp4";
 /// Frames per second of the movie.
 pub const FPS: u32 = 25;
 
-/// Encodes `rundir/frames/frame_NNNNN.png` (numbered from 0) into `rundir/movie.mp4` and
+/// Encodes `rundir/frames/frame_NNNNN.png` in the order of their numbers (which may have
+/// gaps: a redrawing draws the intervals whose snapshot was kept) into `rundir/movie.mp4` and
 /// returns its path. Without ffmpeg, or when it fails, says so in one line and returns `None`:
 /// the movie is a convenience, the frames are the output.
 pub fn encode(rundir: &Path) -> Option<PathBuf> {
@@ -24,9 +25,11 @@ pub fn encode(rundir: &Path) -> Option<PathBuf> {
             "error",
             "-framerate",
             &FPS.to_string(),
+            "-pattern_type",
+            "glob",
             "-i",
         ])
-        .arg(rundir.join(FRAMES).join("frame_%05d.png"))
+        .arg(rundir.join(FRAMES).join("frame_*.png"))
         // H.264 in yuv420p (what players accept) needs even sizes.
         .args([
             "-vf",

@@ -1,7 +1,8 @@
 //! The files of a run folder that frames are made from and written to:
-//! `snapshots/snapshot_NNNNN.bin` (one per output interval: the snapshot in postcard's binary
-//! form, zlib-compressed, after a magic line) and `frames/frame_NNNNN.png`, numbered alike.
-//! The JSON snapshots of older runs (`snapshot_NNNNN.json`) are read as well.
+//! `snapshots/snapshot_NNNNN.bin` (numbered in time order: the snapshot in postcard's binary
+//! form, zlib-compressed, after a magic line; which ones a run keeps is its [`Cadence`]) and
+//! `frames/frame_NNNNN.png` (numbered by the output interval they end). The JSON snapshots of
+//! older runs (`snapshot_NNNNN.json`) are read as well.
 
 use std::path::{Path, PathBuf};
 
@@ -26,6 +27,50 @@ pub struct Stored {
     pub time: f64,
 }
 
+/// Which output intervals keep their snapshot (`talus run --snapshots`). The snapshots of
+/// the evolution figure's times and of the run's end are kept whatever it says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cadence {
+    /// Every `N`th output interval (`1`: each one).
+    Every(u64),
+    /// None but those of the figures.
+    None,
+}
+
+impl Cadence {
+    /// `--snapshots`' default, as typed: every fifth output interval, which keeps the
+    /// default pile's folder under 25 MB with a frame at every interval.
+    pub const DEFAULT: &str = "5";
+
+    /// Parses `every`, `none` or a whole number of intervals.
+    pub fn parse(text: &str) -> Result<Cadence, String> {
+        match text {
+            "every" => Ok(Cadence::Every(1)),
+            "none" => Ok(Cadence::None),
+            n => match n.parse::<u64>() {
+                Ok(n) if n > 0 => Ok(Cadence::Every(n)),
+                _ => Err(format!(
+                    "{text:?}: `every`, `none` or every how many output intervals (1 or more)"
+                )),
+            },
+        }
+    }
+
+    /// Whether output interval `interval` keeps its snapshot.
+    pub fn keeps(&self, interval: u64) -> bool {
+        match self {
+            Cadence::Every(n) => interval.is_multiple_of(*n),
+            Cadence::None => false,
+        }
+    }
+}
+
+impl Default for Cadence {
+    fn default() -> Self {
+        Cadence::parse(Cadence::DEFAULT).expect("a valid default")
+    }
+}
+
 /// The first bytes of a snapshot file: what it is, and the version of its encoding.
 const MAGIC: &[u8] = b"talus snapshot 1\n";
 /// The suffix of a snapshot file, and that of the JSON ones of older runs.
@@ -38,9 +83,9 @@ pub fn snapshot_path(rundir: &Path, index: u32) -> PathBuf {
         .join(format!("snapshot_{index:05}{}", SUFFIXES[0]))
 }
 
-/// The path of frame `index` in `rundir`.
-pub fn frame_path(rundir: &Path, index: u32) -> PathBuf {
-    rundir.join(FRAMES).join(format!("frame_{index:05}.png"))
+/// The path of the frame of output interval `interval` in `rundir`.
+pub fn frame_path(rundir: &Path, interval: u64) -> PathBuf {
+    rundir.join(FRAMES).join(format!("frame_{interval:05}.png"))
 }
 
 /// Writes `snapshot` as snapshot `index` of `rundir`, through a temporary file and a rename.
@@ -122,9 +167,16 @@ pub fn clear_snapshots(rundir: &Path) -> Result<()> {
         .try_for_each(|suffix| clear_numbered(&dir, "snapshot_", suffix))
 }
 
+/// The frames of `rundir` with their numbers (the output intervals they end), unordered.
+pub fn frames(rundir: &Path) -> Result<Vec<(u32, PathBuf)>> {
+    numbered(&rundir.join(FRAMES), "frame_", ".png")
+}
+
 /// Removes the frames in `rundir` and the files `names`, where they exist.
 pub fn clear_images(rundir: &Path, names: &[&str]) -> Result<()> {
-    clear_numbered(&rundir.join(FRAMES), "frame_", ".png")?;
+    frames(rundir)?
+        .iter()
+        .try_for_each(|(_, path)| remove(path))?;
     names.iter().try_for_each(|name| remove(&rundir.join(name)))
 }
 
@@ -201,6 +253,20 @@ mod tests {
             }],
             bridges: vec![[0, 7]],
         }
+    }
+
+    #[test]
+    fn cadences_are_parsed_and_bad_ones_refused() {
+        assert_eq!(Cadence::parse("every"), Ok(Cadence::Every(1)));
+        assert_eq!(Cadence::parse("none"), Ok(Cadence::None));
+        assert_eq!(Cadence::parse("10"), Ok(Cadence::Every(10)));
+        for bad in ["0", "-1", "2.5", "all", ""] {
+            assert!(Cadence::parse(bad).is_err(), "{bad}");
+        }
+        let kept = |c: Cadence| (0..12).filter(|&k| c.keeps(k)).collect::<Vec<_>>();
+        assert_eq!(kept(Cadence::Every(5)), [0, 5, 10]);
+        assert_eq!(kept(Cadence::Every(1)).len(), 12);
+        assert!(kept(Cadence::None).is_empty());
     }
 
     #[test]

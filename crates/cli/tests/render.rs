@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 use common::{HEAP_2D, PILE_2D, PILE_3D, setup};
 use talus_cli::figures;
 use talus_cli::frames::{ColorMode, FrameStyle, View};
-use talus_cli::{Outputs, RenderOptions, Start, render_run, run_scenario, run_scenario_with};
+use talus_cli::store::Cadence;
+use talus_cli::{
+    Outputs, RenderOptions, RunOptions, Start, render_run, run_scenario, run_scenario_with,
+};
 use talus_render::RenderError;
 use talus_render::figure::evolution_size;
 
@@ -24,9 +27,19 @@ fn options(color: ColorMode, size: (u32, u32), view: View, times: &[f64]) -> Ren
     }
 }
 
-fn run(scenario: &Path, out: &Path, options: &RenderOptions) -> Outputs {
+/// Runs `scenario` into `out`, keeping the snapshots of every `cadence`th output interval.
+fn run_every(scenario: &Path, out: &Path, render: &RenderOptions, cadence: u64) -> Outputs {
     let text = std::fs::read_to_string(scenario).unwrap();
-    run_scenario(scenario, &text, out, options, Start::New).expect("the run")
+    let options = RunOptions {
+        render: render.clone(),
+        snapshots: Cadence::Every(cadence),
+    };
+    run_scenario(scenario, &text, out, &options, Start::New).expect("the run")
+}
+
+/// Runs `scenario` into `out`, keeping every snapshot.
+fn run(scenario: &Path, out: &Path, render: &RenderOptions) -> Outputs {
+    run_every(scenario, out, render, 1)
 }
 
 /// The numbered files `prefix_NNNNN.ext` in `dir`, sorted.
@@ -47,16 +60,26 @@ fn dimensions(path: &Path) -> (u32, u32) {
     image::image_dimensions(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// Asserts that `dir/frames` holds `count` frames of `size`, numbered as the snapshots.
-fn assert_frames(dir: &Path, count: usize, size: (u32, u32)) {
+/// Asserts that `dir/frames` holds the frames of the output intervals `intervals`, of `size`.
+fn assert_frames(dir: &Path, intervals: impl IntoIterator<Item = u32>, size: (u32, u32)) {
     let frames = numbered(&dir.join("frames"), "frame_", ".png");
-    let snapshots = numbered(&dir.join("snapshots"), "snapshot_", ".bin");
-    assert_eq!(frames.len(), count, "frames");
-    assert_eq!(snapshots.len(), count, "snapshots");
-    for (k, frame) in frames.iter().enumerate() {
-        assert!(frame.ends_with(format!("frame_{k:05}.png")), "{frame:?}");
+    let expected: Vec<PathBuf> = intervals
+        .into_iter()
+        .map(|k| dir.join(format!("frames/frame_{k:05}.png")))
+        .collect();
+    assert_eq!(frames, expected);
+    for frame in &frames {
         assert_eq!(dimensions(frame), size, "{}", frame.display());
     }
+}
+
+/// The times (s) of the snapshots of `dir`, in order.
+fn snapshot_times(dir: &Path) -> Vec<f64> {
+    let stored = numbered(&dir.join("snapshots"), "snapshot_", ".bin");
+    stored
+        .iter()
+        .map(|path| talus_cli::store::read(path).unwrap().time)
+        .collect()
 }
 
 /// The fraction of `path`'s pixels that are not the white background.
@@ -70,14 +93,24 @@ fn inked(path: &Path) -> f64 {
 fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
     let (out, scenario) = setup("cli-2d", PILE_2D);
     let size = (160, 96);
-    let times = [0.0, 0.01, 0.02, 0.03, 0.04];
-    let outputs = run(
+    // output intervals of 0.01 s to 0.05 s; 0.025 s is none's end
+    let times = [0.0, 0.01, 0.02, 0.025, 0.04];
+    let outputs = run_every(
         &scenario,
         &out,
         &options(ColorMode::Layer, size, View::Cut, &times),
+        2,
     );
+    // a frame at every interval; the snapshots of every second interval, of the figure's
+    // times (0.025 s taken at its own step) and of the end
     assert_eq!(outputs.frames, 6);
-    assert_frames(&out, 6, size);
+    assert_frames(&out, 0..6, size);
+    let stored = snapshot_times(&out);
+    let kept = [0.0, 0.01, 0.02, 0.025, 0.04, 0.05];
+    assert_eq!(stored.len(), kept.len(), "{stored:?}");
+    for (t, expected) in stored.iter().zip(kept) {
+        assert!((t - expected).abs() < 1e-12, "{stored:?}");
+    }
     let frame = out.join("frames/frame_00000.png");
     assert!(inked(&frame) > 0.01, "grains and walls are drawn");
     for file in ["series.csv", "summary.json"] {
@@ -150,8 +183,9 @@ fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
         ),
     )
     .expect("render");
-    assert_eq!(again.frames, 6);
-    assert_frames(&out, 6, size);
+    // the frames of the intervals whose snapshot was kept, numbered by the interval
+    assert_eq!(again.frames, 5);
+    assert_frames(&out, [0, 1, 2, 4, 5], size);
     assert_eq!(again.panels, 2);
     // the skipped time is said in a caption band below the panels
     let (w, h) = evolution_size(size, 2, 3);
@@ -170,7 +204,7 @@ fn every_colour_mode_and_view_draws_a_3d_run() {
         &options(ColorMode::Layer, size, View::Perspective, &[0.0, 0.01]),
     );
     assert_eq!((outputs.frames, outputs.panels), (3, 2));
-    assert_frames(&out, 3, size);
+    assert_frames(&out, 0..3, size);
     assert!(inked(&out.join("frames/frame_00002.png")) > 0.01);
     for color in [
         ColorMode::Speed,
@@ -200,7 +234,7 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
         &scenario,
         &text,
         &out,
-        &RenderOptions::default(),
+        &RunOptions::default(),
         none,
         Start::Replace,
     )
@@ -208,10 +242,8 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     assert_eq!((outputs.frames, outputs.panels), (0, 0));
     assert!(outputs.figures.is_empty() && outputs.movie.is_none());
     assert!(!outputs.plots.is_empty());
-    assert_eq!(
-        numbered(&out.join("snapshots"), "snapshot_", ".bin").len(),
-        6
-    );
+    // the default keeps every fifth interval's and the end's; the figure's times are past it
+    assert_eq!(snapshot_times(&out), [0.0, 0.05]);
     assert!(numbered(&out.join("frames"), "frame_", ".png").is_empty());
     for name in [figures::EVOLUTION, figures::FINAL, "movie.mp4"] {
         assert!(!out.join(name).exists(), "{name}");
@@ -247,14 +279,8 @@ fn a_bad_scenario_is_refused_before_the_run_folder_is_touched() {
     ] {
         let (out, scenario) = setup("cli-bad", &bad);
         let text = std::fs::read_to_string(&scenario).unwrap();
-        let error = run_scenario(
-            &scenario,
-            &text,
-            &out,
-            &RenderOptions::default(),
-            Start::New,
-        )
-        .unwrap_err();
+        let error =
+            run_scenario(&scenario, &text, &out, &RunOptions::default(), Start::New).unwrap_err();
         assert!(format!("{error:#}").contains(key), "{error:#}");
         assert!(!out.exists());
     }

@@ -90,6 +90,41 @@ pub struct RunStatus {
     pub steps: u64,
     /// Whether the deposit is settling before t = 0 (`time` is then the settling time).
     pub settling: bool,
+    /// The number of the output interval this output ends (0 at the start, the last one at
+    /// the end even where the duration is not a whole number of intervals), or `None` at one
+    /// of the extra times asked of [`run`] (and during the settling).
+    pub interval: Option<u64>,
+    /// Whether this output is at one of the extra times asked of [`run`].
+    pub extra: bool,
+    /// Whether this is the run's last output, at its end.
+    pub last: bool,
+}
+
+/// When a run of a scenario writes its outputs: at the end of each output interval (a whole
+/// number of steps) and at the end of the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Schedule {
+    /// Steps in an output interval.
+    pub steps_per_row: u64,
+    /// Steps of the run (after the settling).
+    pub total_steps: u64,
+}
+
+impl Schedule {
+    /// The schedule of `scenario`.
+    pub fn of(scenario: &Scenario) -> Schedule {
+        Schedule {
+            steps_per_row: (scenario.output_interval / scenario.dt).round().max(1.0) as u64,
+            total_steps: (scenario.duration / scenario.dt).round() as u64,
+        }
+    }
+
+    /// The number of the output interval that ends at step `step` (0 at the start; the end of
+    /// the run closes the last one, whole or not), or `None` if no interval ends there.
+    pub fn interval_at(&self, step: u64) -> Option<u64> {
+        (step.is_multiple_of(self.steps_per_row) || step == self.total_steps)
+            .then(|| step.div_ceil(self.steps_per_row))
+    }
 }
 
 /// The final state of a run.
@@ -188,14 +223,17 @@ const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,it
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
 /// Runs `scenario` to its end, writing `series.csv`, `summary.json` and a checkpoint into
-/// `out`, and handing `on_output` the status and a snapshot at the start and at every output
-/// interval (to draw a frame, store the state or show progress).
+/// `out`, and handing `on_output` the status and a snapshot at the start, at every output
+/// interval and at each of the `extra` times (s) that falls between two (to draw a frame,
+/// store the state or show progress; a figure's times need not be whole intervals). Each
+/// extra time is taken at the nearest step; it changes nothing of the run itself.
 pub fn run(
     scenario: &Scenario,
     out: &Path,
+    extra: &[f64],
     on_output: impl FnMut(RunStatus, &Snapshot),
 ) -> Result<Summary, RunError> {
-    run_from(scenario, out, None, on_output)
+    run_from(scenario, out, None, extra, on_output)
 }
 
 /// Goes on with the run of `scenario` in `out` from its checkpoint, to the same end, the same
@@ -204,9 +242,10 @@ pub fn run(
 pub fn resume(
     scenario: &Scenario,
     out: &Path,
+    extra: &[f64],
     on_output: impl FnMut(RunStatus, &Snapshot),
 ) -> Result<Summary, RunError> {
-    run_from(scenario, out, Some(read_checkpoint(out)?), on_output)
+    run_from(scenario, out, Some(read_checkpoint(out)?), extra, on_output)
 }
 
 /// The checkpoint of the run folder `out`.
@@ -224,6 +263,7 @@ fn run_from(
     scenario: &Scenario,
     out: &Path,
     checkpoint: Option<Checkpoint>,
+    extra: &[f64],
     mut on_output: impl FnMut(RunStatus, &Snapshot),
 ) -> Result<Summary, RunError> {
     let mut app = scenario.build()?;
@@ -234,14 +274,32 @@ fn run_from(
     std::fs::create_dir_all(out).map_err(io(out))?;
     let series_path = out.join("series.csv");
     let checkpoint_path = out.join(CHECKPOINT);
-    let dt = app.resources.params.dt;
-    let steps_per_row = (scenario.output_interval / dt).round().max(1.0) as u64;
-    let total_steps = (scenario.duration / dt).round() as u64;
-    let status = |app: &App| RunStatus {
-        time: app.resources.clock.time,
-        duration: scenario.duration,
-        steps: app.resources.clock.step,
-        settling: app.resources.settling,
+    let schedule = Schedule::of(scenario);
+    let Schedule {
+        steps_per_row,
+        total_steps,
+    } = schedule;
+    // the steps of the extra times
+    let mut extra_steps: Vec<u64> = extra
+        .iter()
+        .map(|t| (t / scenario.dt).round())
+        .filter(|&k| k >= 0.0 && k <= total_steps as f64)
+        .map(|k| k as u64)
+        .collect();
+    extra_steps.sort_unstable();
+    extra_steps.dedup();
+    let status = |app: &App, interval: Option<u64>| {
+        let step = app.resources.clock.step;
+        let settling = app.resources.settling;
+        RunStatus {
+            time: app.resources.clock.time,
+            duration: scenario.duration,
+            steps: step,
+            settling,
+            interval,
+            extra: !settling && extra_steps.binary_search(&step).is_ok(),
+            last: !settling && step == total_steps,
+        }
     };
     let started = Instant::now();
     // stops the run where it stands: its checkpoint and its summary so far
@@ -280,7 +338,7 @@ fn run_from(
     {
         let settled = settle_deposit(scenario, &mut app, settle, |app| {
             if app.resources.clock.step % steps_per_row == 0 {
-                on_output(status(app), &snapshot::capture(app));
+                on_output(status(app, None), &snapshot::capture(app));
             }
             match interrupted() {
                 0 => ControlFlow::Continue(()),
@@ -303,14 +361,17 @@ fn run_from(
         app.resources.observables = measured.observe(&app.resources.params.measure);
         write_row(&mut series, &app, totals.interval_overlap).map_err(io(&series_path))?;
     }
-    on_output(status(&app), &start);
+    on_output(
+        status(&app, schedule.interval_at(app.resources.clock.step)),
+        &start,
+    );
     while app.resources.clock.step < total_steps {
         app.step();
         let stats = app.resources.stats;
         totals.iterations += u64::from(stats.solve.iterations);
         totals.interval_overlap = totals.interval_overlap.max(stats.solve.max_overlap);
         let clock = app.resources.clock;
-        if clock.step % steps_per_row == 0 || clock.step == total_steps {
+        if let Some(interval) = schedule.interval_at(clock.step) {
             write_row(&mut series, &app, totals.interval_overlap).map_err(io(&series_path))?;
             totals.worst_overlap = totals.worst_overlap.max(totals.interval_overlap);
             totals.interval_overlap = 0.0;
@@ -322,7 +383,9 @@ fn run_from(
                 },
             )
             .write(&checkpoint_path)?;
-            on_output(status(&app), &snapshot::capture(&app));
+            on_output(status(&app, Some(interval)), &snapshot::capture(&app));
+        } else if extra_steps.binary_search(&clock.step).is_ok() {
+            on_output(status(&app, None), &snapshot::capture(&app));
         }
         let signal = interrupted();
         if signal != 0 && app.resources.clock.step < total_steps {

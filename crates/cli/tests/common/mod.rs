@@ -86,13 +86,17 @@ pub fn setup(name: &str, scenario: &str) -> (PathBuf, PathBuf) {
     (dir.join("run"), file)
 }
 
-/// Runs the scenario file `scenario` into `out` without a renderer: the data, no images.
+/// Runs the scenario file `scenario` into `out` without a renderer: the data, no images, a
+/// snapshot at every output interval.
 pub fn run_data(scenario: &Path, out: &Path) {
     let text = std::fs::read_to_string(scenario).unwrap();
     let none = Err(talus_render::RenderError::NoAdapter(
         "none in this test".into(),
     ));
-    let options = talus_cli::RenderOptions::default();
+    let options = talus_cli::RunOptions {
+        snapshots: talus_cli::store::Cadence::Every(1),
+        ..talus_cli::RunOptions::default()
+    };
     talus_cli::run_scenario_with(scenario, &text, out, &options, none, talus_cli::Start::New)
         .expect("the run");
 }
