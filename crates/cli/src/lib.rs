@@ -91,7 +91,8 @@ enum Command {
     },
     /// Run scenarios and compare their final values with their [expect] tables: prints how
     /// long it should take (each scenario's last check, or its size), then a table, and fails
-    /// when any value is off. The five quick presets take about 20 minutes on 2 cores.
+    /// when any value is off. The five quick presets take about a quarter of an hour on 2
+    /// cores.
     Check {
         /// The scenarios. Default: every assets/scenarios/quick-*.toml with an [expect] table.
         files: Vec<PathBuf>,
