@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use talus_render::{Camera, Frame, Grain, Key, Label, ScaleBar, Segment, Triangle, palette};
-use talus_snapshot::{GrainState, Snapshot};
+use talus_snapshot::{GrainState, Snapshot, WallState};
 
 /// What the grains' colours show.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -412,9 +412,16 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
             color,
         })
         .collect();
+    // In 2D a wall that closes a loop (the floor slab) is a filled band, not its outline.
+    let filled = |w: &&WallState| snapshot.dim == 2 && corners(&w.outline).is_some();
+    let bands = snapshot.walls.iter().filter(filled).flat_map(|w| {
+        let corners = corners(&w.outline).unwrap_or_default();
+        fan(&clip_polygon(corners, &framing.walls_box), BAND_COLOR)
+    });
     let walls = snapshot
         .walls
         .iter()
+        .filter(|w| !filled(w))
         .flat_map(|w| &w.outline)
         .filter_map(|&[a, b]| {
             let [a, b] = clip(a, b, &framing.walls_box)?;
@@ -444,7 +451,13 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
             .chain(walls)
             .chain(paint.links)
             .collect(),
-        triangles: framing.floor.as_ref().map_or(Vec::new(), Floor::triangles),
+        triangles: framing
+            .floor
+            .as_ref()
+            .map_or(Vec::new(), Floor::triangles)
+            .into_iter()
+            .chain(bands)
+            .collect(),
         labels: vec![
             label(time, margin, margin, size),
             label(paint.legend, margin, margin + 1.3 * size, 0.7 * size),
@@ -745,6 +758,69 @@ fn label(text: String, x: f32, y: f32, size: f32) -> Label {
     }
 }
 
+/// The colour of a 2D wall drawn as a band (the floor slab).
+const BAND_COLOR: [f32; 4] = [0.80, 0.78, 0.75, 1.0];
+
+/// The corners of a wall outline that closes a loop (every end shared by two of its
+/// segments: a box), in order around their centre; `None` for an open one (a segment, the
+/// two sides of an enclosure). In the plane of x and y, as a 2D outline is.
+fn corners(outline: &[[[f64; 3]; 2]]) -> Option<Vec<[f64; 3]>> {
+    let ends: Vec<[f64; 3]> = outline.iter().flatten().copied().collect();
+    let mut corners: Vec<[f64; 3]> = Vec::new();
+    for p in &ends {
+        if !corners.contains(p) {
+            corners.push(*p);
+        }
+    }
+    let shared_twice = corners
+        .iter()
+        .all(|c| ends.iter().filter(|p| *p == c).count() == 2);
+    if outline.len() < 3 || !shared_twice {
+        return None;
+    }
+    let n = corners.len() as f64;
+    let centre: [f64; 2] = std::array::from_fn(|k| corners.iter().map(|c| c[k]).sum::<f64>() / n);
+    let angle = |c: &[f64; 3]| (c[1] - centre[1]).atan2(c[0] - centre[0]);
+    corners.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+    Some(corners)
+}
+
+/// The convex polygon `points` cut to the box `[lo, hi]` (Sutherland–Hodgman; an infinite
+/// bound cuts nothing).
+fn clip_polygon(mut points: Vec<[f64; 3]>, [lo, hi]: &[[f64; 3]; 2]) -> Vec<[f64; 3]> {
+    for k in 0..3 {
+        for (bound, side) in [(lo[k], 1.0), (hi[k], -1.0)] {
+            if !bound.is_finite() {
+                continue;
+            }
+            let inside = |p: &[f64; 3]| side * (p[k] - bound) >= 0.0;
+            let mut cut = Vec::with_capacity(points.len() + 1);
+            for (i, p) in points.iter().enumerate() {
+                let q = &points[(i + 1) % points.len()];
+                if inside(p) {
+                    cut.push(*p);
+                }
+                if inside(p) != inside(q) {
+                    let t = (bound - p[k]) / (q[k] - p[k]);
+                    cut.push(std::array::from_fn(|c| p[c] + t * (q[c] - p[c])));
+                }
+            }
+            points = cut;
+        }
+    }
+    points
+}
+
+/// The convex polygon `points` as a fan of triangles of `color`.
+fn fan(points: &[[f64; 3]], color: [f32; 4]) -> Vec<Triangle> {
+    (2..points.len())
+        .map(|k| Triangle {
+            p: [points[0], points[k - 1], points[k]].map(to_f32),
+            color,
+        })
+        .collect()
+}
+
 /// The part of segment `ab` inside the box `[lo, hi]` (Liang–Barsky), if any.
 fn clip(a: [f64; 3], b: [f64; 3], [lo, hi]: &[[f64; 3]; 2]) -> Option<[[f64; 3]; 2]> {
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
@@ -840,6 +916,43 @@ mod tests {
             contacts: Vec::new(),
             bridges: Vec::new(),
         }
+    }
+
+    #[test]
+    fn a_2d_floor_slab_is_one_band_cut_to_the_view_and_an_open_wall_its_lines() {
+        // a box's edges as a 2D outline gives them: corner pairs, not in loop order
+        let [a, b, c, d] = [
+            [-1.0, -0.1, 0.0],
+            [1.0, -0.1, 0.0],
+            [-1.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+        ];
+        let slab = vec![[a, b], [a, c], [b, d], [c, d]];
+        assert_eq!(corners(&slab), Some(vec![a, b, d, c]));
+        assert_eq!(corners(&[[a, b]]), None);
+        assert_eq!(corners(&[[a, c], [b, d]]), None, "an enclosure's two sides");
+        let view = [[-0.5, -0.05, f64::NEG_INFINITY], [0.5, 1.0, f64::INFINITY]];
+        let cut = clip_polygon(corners(&slab).unwrap(), &view);
+        let area: f64 = fan(&cut, BAND_COLOR)
+            .iter()
+            .map(|t| {
+                let [p, q, r] = t.p.map(|v| v.map(f64::from));
+                0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (r[0] - p[0]) * (q[1] - p[1])).abs()
+            })
+            .sum();
+        assert!((area - 1.0 * 0.05).abs() < 1e-6, "{area}");
+
+        let mut snapshot = discs(&[[0.0, 0.001]]);
+        snapshot.walls.push(talus_snapshot::WallState {
+            id: 1001,
+            velocity: [0.0; 3],
+            outline: slab,
+        });
+        let style = FrameStyle::default();
+        let frame = frame(&snapshot, &Framing::new(&snapshot, &style), &style);
+        assert!(!frame.triangles.is_empty(), "the slab is filled");
+        let wall_lines = frame.segments.iter().filter(|s| s.a[1] == s.b[1]).count();
+        assert_eq!(wall_lines, 1, "the open floor line alone is a line");
     }
 
     #[test]
