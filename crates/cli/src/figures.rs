@@ -83,7 +83,7 @@ pub fn evolution(
         .iter()
         .map(|&k| store::read(&stored[k].path))
         .collect::<Result<Vec<_>>>()?;
-    let (framing, style) = match framing.strip(&snapshots, style.size) {
+    let (framing, style) = match framing.strip(&snapshots, style.size, frames::PANEL_ROOM) {
         Some((strip, size)) => (strip, FrameStyle { size, ..*style }),
         None => (framing.clone(), *style),
     };
@@ -115,9 +115,14 @@ pub fn final_pile(
     last: &Snapshot,
     path: &Path,
 ) -> Result<()> {
-    let mut frame = frames::frame(last, framing, style);
+    let (framing, style) =
+        match framing.strip(std::slice::from_ref(last), style.size, frames::FINAL_ROOM) {
+            Some((strip, size)) => (strip, FrameStyle { size, ..*style }),
+            None => (framing.clone(), *style),
+        };
+    let mut frame = frames::frame(last, &framing, &style);
     let (left, right) = flank_slopes(last, scenario)?;
-    frames::draw_slopes(&mut frame, framing, left, right);
+    frames::draw_slopes(&mut frame, &framing, left, right);
     store::save_png(&renderer.render(&frame)?, path)?;
     Ok(())
 }

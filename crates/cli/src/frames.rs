@@ -80,6 +80,11 @@ const KEY_BANDS: usize = 32;
 /// Height of the band below the floor of an evolution figure's strip, for the scale bar
 /// (pixels).
 const STRIP_BAND_PX: f64 = 40.0;
+/// The room above the grains of an evolution panel, in their height.
+pub const PANEL_ROOM: f64 = 0.15;
+/// The room above the final pile of a 2D final figure, in its height: for the time stamp and
+/// the flank labels.
+pub const FINAL_ROOM: f64 = 1.5;
 /// Width of wall outlines and of the flank lines (pixels).
 const WALL_PX: f64 = 2.0;
 /// Width of the floor's grid lines in the 3D perspective view (pixels).
@@ -327,10 +332,15 @@ impl Framing {
     /// The framing of the evolution figure's panels of a 2D run: one wide strip as wide as
     /// a frame of `size` pixels, cropped to the grains of `panels` (the deposit's height, the spread's
     /// width, leaving out the 2 % outermost grains of each side, which roll away alone) with
-    /// margins, the walls clipped at its top; with its size in pixels. None in 3D, and where
-    /// the strip would be higher than the frame (a pile higher than wide): the panels keep
-    /// the run's framing.
-    pub fn strip(&self, panels: &[Snapshot], size: (u32, u32)) -> Option<(Framing, (u32, u32))> {
+    /// margins (`above`: room above the grains, in their height), the walls clipped at its
+    /// top; with its size in pixels. None in 3D, and where the strip would be higher than the
+    /// frame (a pile higher than wide): the panels keep the run's framing.
+    pub fn strip(
+        &self,
+        panels: &[Snapshot],
+        size: (u32, u32),
+        above: f64,
+    ) -> Option<(Framing, (u32, u32))> {
         let width = size.0;
         if self.up != 1 || panels.iter().all(|s| s.grains.is_empty()) {
             return None;
@@ -348,7 +358,7 @@ impl Framing {
         let half_width = 0.6 * (right - left);
         let px = 2.0 * half_width / f64::from(width);
         // below the floor, a band for the scale bar; above the pile, a margin
-        let (below, above) = (STRIP_BAND_PX * px, 0.15 * (top - self.bottom));
+        let (below, above) = (STRIP_BAND_PX * px, above * (top - self.bottom));
         let bottom = self.bottom - below;
         let height = ((top + above - bottom) / px).ceil().max(64.0);
         if height > f64::from(size.1) {
@@ -976,7 +986,7 @@ mod tests {
         let (first, last) = (discs(&column), discs(&spread));
         let framing = Framing::new(&first, &style);
         let (strip, (w, h)) = framing
-            .strip(&[first, last], style.size)
+            .strip(&[first, last], style.size, PANEL_ROOM)
             .expect("a 2D pile");
         assert_eq!(w, 1280);
         // 122 mm of view over the 102 mm spread; the column's 20 mm, 15 % above it, and
@@ -993,7 +1003,7 @@ mod tests {
         let tall = discs(&tall);
         assert!(
             Framing::new(&tall, &style)
-                .strip(&[tall], style.size)
+                .strip(&[tall], style.size, PANEL_ROOM)
                 .is_none()
         );
     }

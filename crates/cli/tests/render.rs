@@ -289,8 +289,13 @@ fn a_bad_scenario_is_refused_before_the_run_folder_is_touched() {
 #[test]
 fn the_final_figure_shows_the_angles_the_run_measured() {
     let (out, scenario) = setup("cli-heap", HEAP_2D);
-    let small = options(ColorMode::Layer, (64, 48), View::Perspective, &[0.0]);
+    let size = (320, 240);
+    let small = options(ColorMode::Layer, size, View::Perspective, &[0.0]);
     run(&scenario, &out, &small);
+    // a heap wider than high: the figure is a strip cropped to it, as wide as a frame
+    let (width, height) = dimensions(&out.join(figures::FINAL));
+    assert_eq!(width, size.0);
+    assert!(height < size.1, "{height}");
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let snapshots = talus_cli::store::list(&out).unwrap();
