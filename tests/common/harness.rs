@@ -84,7 +84,7 @@ fn max_overlap(app: &App) -> f64 {
     {
         let pose = talus::math::pose(x.0, q.0);
         for &(xg, r) in &grains {
-            if let Some(c) = wall.shape.contact(&pose, xg, r) {
+            for (_, c) in wall.shape.contacts(&pose, xg, r, 0.0) {
                 worst = worst.max(-c.gap);
             }
         }
@@ -176,7 +176,7 @@ fn gap_between(app: &App, a: talus::hecs::Entity, b: talus::hecs::Entity) -> f64
 fn contact_between(app: &App, a: talus::hecs::Entity, b: talus::hecs::Entity) -> Option<talus::solver::Contact> {
     let id = |e| app.world.get::<&talus::BodyId>(e).unwrap().0;
     let key = talus::solver::pair_key(id(a), id(b));
-    app.resources.contacts.iter().find(|c| c.key == key).copied()
+    app.resources.contacts.iter().find(|c| c.key.pair == key).copied()
 }
 
 /// Sets the velocity of grain `e` (m/s).

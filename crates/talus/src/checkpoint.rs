@@ -10,7 +10,7 @@ use crate::components::{
 use crate::math::{AngVector, DIM, Rotation, Vector};
 use crate::measure::Observables;
 use crate::resources::Clock;
-use crate::solver::Impulse;
+use crate::solver::{ContactKey, Impulse};
 use hecs::Entity;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -82,7 +82,7 @@ pub struct Checkpoint {
     grains: Vec<GrainState>,
     walls: Vec<WallState>,
     bridges: Vec<BridgeState>,
-    warm_start: Vec<(u64, Impulse)>,
+    warm_start: Vec<(ContactKey, Impulse)>,
     observables: Observables,
     /// The run's running totals.
     pub totals: RunTotals,
@@ -170,7 +170,7 @@ impl Checkpoint {
             })
             .collect();
         bridges.sort_by_key(|b| b.ids);
-        let mut warm_start: Vec<(u64, Impulse)> =
+        let mut warm_start: Vec<(ContactKey, Impulse)> =
             res.warm_start.iter().map(|(&k, &r)| (k, r)).collect();
         warm_start.sort_by_key(|w| w.0);
         Checkpoint {

@@ -74,9 +74,11 @@ pub struct Resources {
     pub bodies: SolverBodies,
     /// The broad-phase grid.
     pub grid: CellGrid,
-    /// Candidate pairs `[i, j]` of body indices within the alert distance, or bridged and
-    /// within their rupture distance (for a grain–wall pair, `i` is the wall).
-    pub candidates: Vec<[u32; 2]>,
+    /// Candidate contacts `[i, j, feature]` of body indices within the alert distance, or
+    /// bridged and within their rupture distance (for a grain–wall pair, `i` is the wall,
+    /// and `feature` its part: a grain near several parts of a wall has one candidate for
+    /// each, those of a pair side by side, the nearest first; 0 for two grains).
+    pub candidates: Vec<[u32; 3]>,
     /// The cohesive impulse `r_c = f_c(g^n) dt` (N s, <= 0) of every bridge of the step, by
     /// the [`crate::solver::pair_key`] of its bodies' ids (filled by the capillary system).
     pub cohesion: FxHashMap<u64, f64>,

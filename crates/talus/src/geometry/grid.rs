@@ -84,6 +84,39 @@ impl CellGrid {
             })
     }
 
+    /// The grains of the cells that the box `[lo, hi]` meets, in index order (every grain whose
+    /// centre is in the box is one of them); `None` where the box meets more cells than there
+    /// are grains, so that testing every grain is cheaper.
+    pub fn near(&self, lo: Vector, hi: Vector) -> Option<Vec<u32>> {
+        let (from, to) = (cell_of(lo, self.cell_size), cell_of(hi, self.cell_size));
+        let cells = (0..DIM).try_fold(1u64, |n, d| {
+            let across = u64::try_from(to[d] - from[d] + 1).ok()?;
+            n.checked_mul(across)
+        })?;
+        if cells > self.entries.len() as u64 {
+            return None;
+        }
+        let mut found = Vec::new();
+        // each row of cells along the last coordinate is one range of keys
+        let mut row = from;
+        loop {
+            let (mut first, mut last) = (row, row);
+            (first[DIM - 1], last[DIM - 1]) = (from[DIM - 1], to[DIM - 1]);
+            let (first, last) = (key(first), key(last));
+            let start = self.entries.partition_point(|e| e.0 < first);
+            let end = self.entries.partition_point(|e| e.0 <= last);
+            found.extend(self.entries[start..end].iter().map(|e| e.1));
+            // the next row, the first coordinates counted like digits
+            let Some(d) = (0..DIM - 1).rev().find(|&d| row[d] < to[d]) else {
+                break;
+            };
+            row[d] += 1;
+            row[d + 1..DIM - 1].copy_from_slice(&from[d + 1..DIM - 1]);
+        }
+        found.sort_unstable();
+        Some(found)
+    }
+
     /// The `[start, end)` ranges of `entries` that share one cell, in key order.
     fn runs(&self) -> Vec<(usize, usize)> {
         let mut runs = Vec::new();
@@ -173,5 +206,31 @@ mod tests {
         }
         assert!(!expected.is_empty());
         assert_eq!(found, expected);
+    }
+
+    /// The grains near a box are those of the cells it meets: every grain inside it, and
+    /// none farther than a cell from it.
+    #[test]
+    fn the_grains_near_a_box_hold_those_inside_it() {
+        let mut next = crate::math::uniform_sequence(777);
+        let positions: Vec<Vector> = (0..2000)
+            .map(|_| Vector::from_array(std::array::from_fn(|_| next() * 2.0 - 1.0)))
+            .collect();
+        let cell = 0.1;
+        let mut grid = CellGrid::default();
+        grid.build(&positions, cell);
+        let (lo, hi) = (Vector::splat(-0.23), Vector::splat(0.31));
+        let near = grid.near(lo, hi).expect("a small box");
+        assert!(near.is_sorted());
+        for (k, x) in positions.iter().enumerate() {
+            let inside = x.cmpge(lo).all() && x.cmple(hi).all();
+            let close = x.cmpge(lo - cell).all() && x.cmple(hi + cell).all();
+            let listed = near.contains(&(k as u32));
+            assert!(!inside || listed, "{x} is inside and not listed");
+            assert!(close || !listed, "{x} is listed and a cell away");
+        }
+        assert!(near.len() < positions.len() / 2);
+        // a box larger than the grains' cells are many: every grain is cheaper
+        assert_eq!(grid.near(Vector::splat(-1e3), Vector::splat(1e3)), None);
     }
 }

@@ -1,7 +1,9 @@
-//! Signed distance from a grain to a wall.
+//! Signed distance from a grain to a wall, and to each part of a wall made of parts.
 
 use crate::math::{DIM, Pose, UP, Vector, horizontal_ring, parry};
-use parry::shape::SharedShape;
+use parry::bounding_volume::Aabb;
+use parry::query::PointProjection;
+use parry::shape::{CompositeShape, FeatureId, SharedShape};
 
 /// The geometry of a wall, in the wall's frame.
 #[derive(Clone)]
@@ -49,24 +51,171 @@ pub struct WallContact {
     pub point: Vector,
 }
 
+/// The signed distance to `center` from `projection`, its nearest point on a wall, and the
+/// unit normal from the wall to it; `None` where the point is on the surface.
+fn projected(projection: PointProjection, center: Vector) -> Option<(f64, Vector)> {
+    let offset = center - projection.point;
+    let d = offset.length();
+    if d == 0.0 {
+        None
+    } else if projection.is_inside {
+        Some((-d, -offset / d))
+    } else {
+        Some((d, offset / d))
+    }
+}
+
+impl WallContact {
+    /// The contact of a grain of `radius` centred at `center`, at the signed `distance` from
+    /// the wall along the wall's `normal`.
+    fn of(center: Vector, radius: f64, (distance, normal): (f64, Vector)) -> WallContact {
+        WallContact {
+            gap: distance - radius,
+            normal,
+            point: center - radius * normal,
+        }
+    }
+}
+
+/// The contact between part `feature` of `parts` at `pose` and a grain of `radius` centred
+/// at `center`, and whether it is on the part's boundary (a vertex, or in 3D an edge: where
+/// the part may meet another).
+fn part_contact(
+    parts: &(dyn CompositeShape + Sync),
+    pose: &Pose,
+    feature: u32,
+    center: Vector,
+    radius: f64,
+) -> Option<(WallContact, bool)> {
+    let mut found = None;
+    parts.map_part_at(feature, &mut |part_pose, part, _| {
+        let at = part_pose.map_or(*pose, |p| *pose * *p);
+        let (projection, on) = part.project_point_and_get_feature(&at, center);
+        let boundary = match on {
+            FeatureId::Face(_) | FeatureId::Unknown => false,
+            _ => DIM == 2 || part.as_segment().is_none() || matches!(on, FeatureId::Vertex(_)),
+        };
+        found =
+            projected(projection, center).map(|d| (WallContact::of(center, radius, d), boundary));
+    });
+    found
+}
+
 impl WallShape {
+    /// The wall's parts, where it is made of parts (the segments of a polyline, the triangles
+    /// of a mesh, the shapes of a compound): each is a contact feature of its own.
+    fn parts(&self) -> Option<&(dyn CompositeShape + Sync)> {
+        match self {
+            WallShape::Shape(shape) => shape.as_composite_shape(),
+            WallShape::Enclosure { .. } => None,
+        }
+    }
+
+    /// The contacts between this wall at `pose` and a grain of `radius` centred at `center`
+    /// whose gap is at most `reach` (m), each with its feature, the nearest first: where the
+    /// wall is made of parts, one for each part the grain is near, but none on a part's
+    /// boundary (a vertex, or in 3D an edge) where another part is at least as near: the
+    /// grain touches the other part there, and two parts that meet it at a shared vertex give
+    /// one contact, a grain over a flat joint one contact, not a second one with the joint's
+    /// vertex that would throw it up; else the one of [`WallShape::contact`], feature 0.
+    pub fn contacts(
+        &self,
+        pose: &Pose,
+        center: Vector,
+        radius: f64,
+        reach: f64,
+    ) -> Vec<(u32, WallContact)> {
+        let Some(parts) = self.parts() else {
+            return self
+                .contact(pose, center, radius)
+                .filter(|c| c.gap <= reach)
+                .map(|c| (0, c))
+                .into_iter()
+                .collect();
+        };
+        let local = pose.inverse_transform_point(center);
+        let half = Vector::splat(radius + reach.max(0.0));
+        let near = Aabb::new(local - half, local + half);
+        let mut near: Vec<(u32, WallContact, bool)> = parts
+            .bvh()
+            .intersect_aabb(&near)
+            .filter_map(|feature| {
+                let (c, boundary) = part_contact(parts, pose, feature, center, radius)?;
+                (c.gap <= reach).then_some((feature, c, boundary))
+            })
+            .collect();
+        near.sort_by(|a, b| a.1.gap.total_cmp(&b.1.gap).then(a.0.cmp(&b.0)));
+        let mut found: Vec<(u32, WallContact)> = Vec::with_capacity(near.len());
+        for (feature, c, boundary) in near {
+            // `found` is nearest first: its first contact is the nearest
+            if !(boundary && found.first().is_some_and(|f| f.1.gap <= c.gap)) {
+                found.push((feature, c));
+            }
+        }
+        found
+    }
+
+    /// The corners `(lo, hi)` of the box that bounds the wall at `pose`, or `None` for an
+    /// unbounded wall (a half-space).
+    pub fn bounds(&self, pose: &Pose) -> Option<(Vector, Vector)> {
+        let (lo, hi) = match self {
+            WallShape::Shape(shape) => {
+                let aabb = shape.compute_aabb(pose);
+                (aabb.mins, aabb.maxs)
+            }
+            WallShape::Enclosure {
+                radius,
+                half_height,
+            } => {
+                // the corners of its local box, carried by the pose
+                let half = Vector::splat(*radius) + (half_height - radius) * UP;
+                let corners = (0..1usize << DIM).map(|bits| {
+                    let corner = Vector::from_array(std::array::from_fn(|d| {
+                        if bits >> d & 1 == 1 {
+                            half[d]
+                        } else {
+                            -half[d]
+                        }
+                    }));
+                    pose.transform_point(corner)
+                });
+                corners.fold(
+                    (
+                        Vector::splat(f64::INFINITY),
+                        Vector::splat(f64::NEG_INFINITY),
+                    ),
+                    |(lo, hi), p| (lo.min(p), hi.max(p)),
+                )
+            }
+        };
+        let finite = (hi - lo).is_finite() && (hi - lo).max_element() < 1e6;
+        finite.then_some((lo, hi))
+    }
+
+    /// The contact between feature `feature` of this wall at `pose` (a part, or the whole wall
+    /// for feature 0 of a wall not made of parts) and a grain of `radius` centred at
+    /// `center`; `None` where the grain's centre is beyond its extent, or there is no such
+    /// feature.
+    pub fn feature_contact(
+        &self,
+        pose: &Pose,
+        feature: u32,
+        center: Vector,
+        radius: f64,
+    ) -> Option<WallContact> {
+        match self.parts() {
+            Some(parts) => part_contact(parts, pose, feature, center, radius).map(|c| c.0),
+            None => (feature == 0).then(|| self.contact(pose, center, radius))?,
+        }
+    }
+
     /// The contact between this wall at `pose` and a grain of `radius` centred at `center`,
-    /// or `None` where the grain's centre is beyond the wall's extent.
+    /// or `None` where the grain's centre is beyond the wall's extent. A wall made of parts
+    /// is taken whole (its nearest point): the solver takes its parts one by one
+    /// ([`WallShape::contacts`]).
     pub fn contact(&self, pose: &Pose, center: Vector, radius: f64) -> Option<WallContact> {
         let (distance, normal) = match self {
-            WallShape::Shape(shape) => {
-                let projection = shape.project_point(pose, center, false);
-                let offset = center - projection.point;
-                let d = offset.length();
-                if d == 0.0 {
-                    return None;
-                }
-                if projection.is_inside {
-                    (-d, -offset / d)
-                } else {
-                    (d, offset / d)
-                }
-            }
+            WallShape::Shape(shape) => projected(shape.project_point(pose, center, false), center)?,
             WallShape::Enclosure {
                 radius: inner,
                 half_height,
@@ -97,11 +246,7 @@ impl WallShape {
                 }
             }
         };
-        Some(WallContact {
-            gap: distance - radius,
-            normal,
-            point: center - radius * normal,
-        })
+        Some(WallContact::of(center, radius, (distance, normal)))
     }
 
     /// The lowest height reached by the wall at `pose` (m): the edge that a lifted enclosure

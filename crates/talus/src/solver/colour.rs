@@ -160,7 +160,7 @@ impl<'a, T: Copy> Disjoint<'a, T> {
 mod tests {
     use super::*;
     use crate::math::Vector;
-    use crate::solver::Impulse;
+    use crate::solver::{ContactKey, Impulse};
 
     /// A contact between bodies `i` and `j`, with nothing but its ends set.
     fn contact(i: u32, j: u32) -> Contact {
@@ -182,7 +182,10 @@ mod tests {
             r_eff: 0.0,
             inv_w_rr: 0.0,
             impulse: Impulse::default(),
-            key: ((i as u64) << 32) | j as u64,
+            key: ContactKey {
+                pair: ((i as u64) << 32) | j as u64,
+                feature: 0,
+            },
         }
     }
 
@@ -220,7 +223,7 @@ mod tests {
         let mut ranks = vec![Vec::new(); bodies.grains];
         for strip in &strips {
             // each strip keeps the contacts' order, and they are all there once
-            let keys: Vec<u64> = contacts[strip.contacts.clone()]
+            let keys: Vec<ContactKey> = contacts[strip.contacts.clone()]
                 .iter()
                 .map(|c| c.key)
                 .collect();

@@ -16,8 +16,30 @@ pub struct Impulse {
     pub m_r: AngVector,
 }
 
-/// Impulses of the previous step by [`pair_key`], to warm-start the next one.
-pub type WarmStart = FxHashMap<u64, Impulse>;
+/// Impulses of the previous step by [`ContactKey`], to warm-start the next one.
+pub type WarmStart = FxHashMap<ContactKey, Impulse>;
+
+/// What a contact is, from step to step: its pair of bodies ([`pair_key`]) and, against a wall
+/// made of parts, the part (its feature; 0 otherwise).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+pub struct ContactKey {
+    /// The pair of bodies.
+    pub pair: u64,
+    /// The wall's part.
+    pub feature: u32,
+}
 
 /// The key of the pair of bodies with ids `a` and `b`, independent of their order.
 #[inline]
@@ -70,8 +92,8 @@ pub struct Contact {
     pub inv_w_rr: f64,
     /// The impulse: warm start, then the solver's iterate.
     pub impulse: Impulse,
-    /// Warm-start key of the pair.
-    pub key: u64,
+    /// Warm-start key of the contact.
+    pub key: ContactKey,
 }
 
 impl Contact {

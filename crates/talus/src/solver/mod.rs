@@ -9,6 +9,6 @@ mod nlgs;
 mod step;
 
 pub use bodies::{BodyVelocity, SolverBodies};
-pub use contact::{Contact, Impulse, WarmStart, pair_key};
+pub use contact::{Contact, ContactKey, Impulse, WarmStart, pair_key};
 pub use nlgs::{PARALLEL_CONTACTS, SolveReport, Tolerance, solve};
 pub use step::{StepInput, StepReport, step};

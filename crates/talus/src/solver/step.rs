@@ -12,7 +12,9 @@
 //! place of `g_m`) and pushed out by a position correction, so that the push-out leaves no
 //! kinetic energy behind.
 
-use super::{BodyVelocity, Contact, Impulse, SolverBodies, Tolerance, WarmStart, pair_key, solve};
+use super::{
+    BodyVelocity, Contact, ContactKey, Impulse, SolverBodies, Tolerance, WarmStart, pair_key, solve,
+};
 use crate::materials::MaterialTable;
 use crate::math::{ANG_ZERO, Vector, pose, rolling_part, rotate};
 use crate::params::{OVERLAP_TOL_REL, Params, SolverParams};
@@ -25,8 +27,8 @@ pub struct StepInput<'a> {
     pub params: &'a Params,
     /// Friction and rolling resistance of each pair of materials.
     pub materials: &'a MaterialTable,
-    /// The broad phase's candidate pairs of bodies.
-    pub candidates: &'a [[u32; 2]],
+    /// The broad phase's candidate contacts `[i, j, feature]`.
+    pub candidates: &'a [[u32; 3]],
     /// The capillary bridges' cohesive impulses over the step (N s, <= 0), by pair key.
     pub cohesion: &'a FxHashMap<u64, f64>,
 }
@@ -263,7 +265,7 @@ fn prepare<'a>(
     bodies: &'a SolverBodies,
     start: &'a [BodyVelocity],
     x_mid: &'a [Vector],
-    candidates: &'a [[u32; 2]],
+    candidates: &'a [[u32; 3]],
     params: &Params,
     dt: f64,
     materials: &'a MaterialTable,
@@ -274,73 +276,86 @@ fn prepare<'a>(
     let wall_poses: Vec<_> = (bodies.grains..bodies.len())
         .map(|k| pose(x_mid[k], rotate(bodies.q[k], bodies.vel[k].w, lead)))
         .collect();
-    candidates.par_iter().filter_map(move |&[i, j]| {
-        let (iu, ju) = (i as usize, j as usize);
-        let r_j = bodies.radius[ju];
-        let (n, gap, a_i, r_eff) = if iu < bodies.grains {
-            let x_ij = x_mid[ju] - x_mid[iu];
-            let d = x_ij.length();
-            let r_i = bodies.radius[iu];
-            (
-                x_ij / d,
-                d - r_i - r_j,
-                r_i * x_ij / d,
-                r_i * r_j / (r_i + r_j),
-            )
-        } else {
-            let k = iu - bodies.grains;
-            let wc = bodies.walls[k].0.contact(&wall_poses[k], x_mid[ju], r_j)?;
-            (wc.normal, wc.gap, wc.point - x_mid[iu], r_j)
-        };
-        let a_j = -r_j * n;
-        let (im, ij) = (&bodies.inv_mass, &bodies.inv_inertia);
-        let w_nn = im[iu] + im[ju];
-        let w_tt = w_nn + a_i.length_squared() * ij[iu] + a_j.length_squared() * ij[ju];
-        let (ma, mb) = (bodies.material[iu], bodies.material[ju]);
-        let w_rr = ij[iu] + ij[ju];
-        // nothing to resist when neither body can turn
-        let (mu_r_eff, inv_w_rr) = match materials.rolling_resistance(ma, mb) {
-            mu_r if mu_r > 0.0 && w_rr > 0.0 => (mu_r * r_eff, 1.0 / w_rr),
-            _ => (0.0, 0.0),
-        };
-        let key = pair_key(bodies.id[iu], bodies.id[ju]);
-        let impulse = warm_start
-            .get(&key)
-            .map_or(Impulse::default(), |w| Impulse {
-                r_n: w.r_n,
-                r_t: w.r_t - w.r_t.dot(n) * n,
-                m_r: if mu_r_eff > 0.0 {
-                    rolling_part(w.m_r, n)
+    candidates
+        .par_iter()
+        .enumerate()
+        .filter_map(move |(k, &[i, j, feature])| {
+            let (iu, ju) = (i as usize, j as usize);
+            // a bridge to a wall acts through its pair's nearest part, which comes first
+            let first_of_pair = k == 0 || candidates[k - 1][..2] != [i, j];
+            let r_j = bodies.radius[ju];
+            let (n, gap, a_i, r_eff) = if iu < bodies.grains {
+                let x_ij = x_mid[ju] - x_mid[iu];
+                let d = x_ij.length();
+                let r_i = bodies.radius[iu];
+                (
+                    x_ij / d,
+                    d - r_i - r_j,
+                    r_i * x_ij / d,
+                    r_i * r_j / (r_i + r_j),
+                )
+            } else {
+                let k = iu - bodies.grains;
+                let wc =
+                    bodies.walls[k]
+                        .0
+                        .feature_contact(&wall_poses[k], feature, x_mid[ju], r_j)?;
+                (wc.normal, wc.gap, wc.point - x_mid[iu], r_j)
+            };
+            let a_j = -r_j * n;
+            let (im, ij) = (&bodies.inv_mass, &bodies.inv_inertia);
+            let w_nn = im[iu] + im[ju];
+            let w_tt = w_nn + a_i.length_squared() * ij[iu] + a_j.length_squared() * ij[ju];
+            let (ma, mb) = (bodies.material[iu], bodies.material[ju]);
+            let w_rr = ij[iu] + ij[ju];
+            // nothing to resist when neither body can turn
+            let (mu_r_eff, inv_w_rr) = match materials.rolling_resistance(ma, mb) {
+                mu_r if mu_r > 0.0 && w_rr > 0.0 => (mu_r * r_eff, 1.0 / w_rr),
+                _ => (0.0, 0.0),
+            };
+            let pair = pair_key(bodies.id[iu], bodies.id[ju]);
+            let key = ContactKey { pair, feature };
+            let impulse = warm_start
+                .get(&key)
+                .map_or(Impulse::default(), |w| Impulse {
+                    r_n: w.r_n,
+                    r_t: w.r_t - w.r_t.dot(n) * n,
+                    m_r: if mu_r_eff > 0.0 {
+                        rolling_part(w.m_r, n)
+                    } else {
+                        ANG_ZERO
+                    },
+                });
+            let mut contact = Contact {
+                i,
+                j,
+                n,
+                a_i,
+                a_j,
+                gap,
+                bias: 0.0,
+                inv_mass: [im[iu], im[ju]],
+                inv_inertia: [ij[iu], ij[ju]],
+                inv_w_nn: 1.0 / w_nn,
+                inv_w_tt: 1.0 / w_tt,
+                mu: materials.friction(ma, mb),
+                r_c: if first_of_pair {
+                    cohesion.of(pair)
                 } else {
-                    ANG_ZERO
+                    0.0
                 },
-            });
-        let mut contact = Contact {
-            i,
-            j,
-            n,
-            a_i,
-            a_j,
-            gap,
-            bias: 0.0,
-            inv_mass: [im[iu], im[ju]],
-            inv_inertia: [ij[iu], ij[ju]],
-            inv_w_nn: 1.0 / w_nn,
-            inv_w_tt: 1.0 / w_tt,
-            mu: materials.friction(ma, mb),
-            r_c: cohesion.of(key),
-            mu_r_eff,
-            r_eff,
-            inv_w_rr,
-            impulse,
-            key,
-        };
-        // the gap at the start of the step, g^n = g_m - (1 - theta) dt u_n^n: its overlap is
-        // left to `push_out`
-        let g_start = gap - lead * contact.relative_velocity(start).dot(n);
-        contact.bias = (gap - g_start.min(0.0)) / dt;
-        Some(contact)
-    })
+                mu_r_eff,
+                r_eff,
+                inv_w_rr,
+                impulse,
+                key,
+            };
+            // the gap at the start of the step, g^n = g_m - (1 - theta) dt u_n^n: its overlap is
+            // left to `push_out`
+            let g_start = gap - lead * contact.relative_velocity(start).dot(n);
+            contact.bias = (gap - g_start.min(0.0)) / dt;
+            Some(contact)
+        })
 }
 
 /// `q^{n+1} = q^n + dt ((1 - theta) v^n + theta v^{n+1} + w)` for every body, with `w` the

@@ -11,10 +11,11 @@ use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 /// Fills `res.bodies` from the world (grains sorted by id, then walls) and lists in
-/// `res.candidates` every grain–grain and grain–wall pair whose gap is within the alert
-/// distance (the detection margin plus what the pair can close within the step) or, for a
-/// bridged pair, within the bridge's rupture distance: the solve applies the bridge's
-/// attraction through the pair's contact.
+/// `res.candidates` every grain–grain pair and grain–wall feature whose gap is within the
+/// alert distance (the detection margin plus what the pair can close within the step) or, for
+/// a bridged pair, within the bridge's rupture distance: the solve applies the bridge's
+/// attraction through the pair's contact. A wall is tested only against the grains of the
+/// grid's cells that its bounding box meets.
 pub fn broad_phase(world: &mut World, res: &mut Resources) {
     let Resources {
         params,
@@ -40,18 +41,28 @@ pub fn broad_phase(world: &mut World, res: &mut Resources) {
                 .is_some_and(|&d| gap <= d)
     };
     let positions = &bodies.x[..bodies.grains];
-    grid.build(positions, 2.0 * bodies.max_radius() + search);
-    *candidates = grid.pairs(positions, |i, j| {
+    let r_max = bodies.max_radius();
+    grid.build(positions, 2.0 * r_max + search);
+    let pairs = grid.pairs(positions, |i, j| {
         let (iu, ju) = (i as usize, j as usize);
         gap(bodies, iu, ju).is_some_and(|g| keep(iu, ju, g))
     });
+    *candidates = pairs.into_iter().map(|[i, j]| [i, j, 0]).collect();
     for wall in bodies.grains..bodies.len() {
-        candidates.par_extend(
-            (0..bodies.grains)
-                .into_par_iter()
-                .filter(|&j| gap(bodies, wall, j).is_some_and(|g| keep(wall, j, g)))
-                .map(|j| [wall as u32, j as u32]),
-        );
+        let (shape, pose) = &bodies.walls[wall - bodies.grains];
+        let near = shape
+            .bounds(pose)
+            .and_then(|(lo, hi)| grid.near(lo - (r_max + search), hi + (r_max + search)));
+        let near = near.unwrap_or_else(|| (0..bodies.grains as u32).collect());
+        candidates.par_extend(near.into_par_iter().flat_map_iter(|j| {
+            let ju = j as usize;
+            let bridged = rupture.get(&pair_key(bodies.id[wall], bodies.id[ju]));
+            let reach = bridged.map_or(alert, |&d| d.max(alert));
+            let found = shape.contacts(pose, bodies.x[ju], bodies.radius[ju], reach);
+            found
+                .into_iter()
+                .map(move |(feature, _)| [wall as u32, j, feature])
+        }));
     }
 }
 

@@ -4,7 +4,7 @@
 use super::broad_phase::gap;
 use crate::components::{BodyId, Bridge, Grain, Wet};
 use crate::resources::Resources;
-use crate::solver::{SolverBodies, pair_key};
+use crate::solver::{ContactKey, SolverBodies, pair_key};
 use hecs::{Entity, World};
 
 /// Breaks the bridges whose gap exceeds their rupture distance, forms a bridge between every
@@ -52,16 +52,19 @@ pub fn capillary(world: &mut World, res: &mut Resources) {
     let wet = wet_bodies(world, bodies, law.wall_bridges);
     let mut touching: Vec<(u64, usize, usize)> = candidates
         .iter()
-        .map(|&[i, j]| (i as usize, j as usize))
-        .filter(|&(i, j)| wet[i].is_some() && wet[j].is_some())
-        .map(|(i, j)| (pair_key(bodies.id[i], bodies.id[j]), i, j))
-        .filter(|(key, i, j)| {
-            !cohesion.contains_key(key)
-                && (gap(bodies, *i, *j).is_some_and(|g| g <= 0.0)
-                    || warm_start.get(key).is_some_and(|r| r.r_n > 0.0))
+        .map(|&[i, j, feature]| (i as usize, j as usize, feature))
+        .filter(|&(i, j, _)| wet[i].is_some() && wet[j].is_some())
+        .map(|(i, j, feature)| (pair_key(bodies.id[i], bodies.id[j]), i, j, feature))
+        .filter(|&(pair, i, j, feature)| {
+            !cohesion.contains_key(&pair)
+                && (gap(bodies, i, j).is_some_and(|g| g <= 0.0)
+                    || (warm_start.get(&ContactKey { pair, feature })).is_some_and(|r| r.r_n > 0.0))
         })
+        .map(|(pair, i, j, _)| (pair, i, j))
         .collect();
+    // one bridge a pair, however many parts of a wall the grain touches
     touching.sort_unstable_by_key(|t| t.0);
+    touching.dedup_by_key(|t| t.0);
     let bonds = kept + touching.len();
     let wet_mass = if touching.is_empty() {
         0.0
