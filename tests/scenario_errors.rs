@@ -340,3 +340,48 @@ fn unusual_values_are_warned_of() {
         "{warnings:?}"
     );
 }
+
+#[test]
+fn a_listed_grain_starts_turning_and_a_locked_set_never_turns() {
+    let list =
+        r#"fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }] }"#;
+    let spinning = r#"fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003, angular_velocity = -2.5 }] }"#;
+    let build = |text: &str| {
+        Scenario::parse(text, Path::new("good.toml"))
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    let spin_of = |app: &talus2d::App| {
+        let mut q = app
+            .world
+            .query::<(&talus2d::Grain, &talus2d::AngularVelocity)>();
+        q.iter().next().map(|(_, w)| w.0).unwrap()
+    };
+    let locked = |app: &talus2d::App| app.world.query::<&talus2d::RotationLocked>().iter().count();
+    let app = build(&GOOD.replacen(list, spinning, 1));
+    assert_eq!((spin_of(&app), locked(&app)), (-2.5, 0));
+    let lock = "material = \"sand\"\nlock_rotation = true\nfill";
+    let app = build(&GOOD.replacen("material = \"sand\"\nfill", lock, 1));
+    assert_eq!((spin_of(&app), locked(&app)), (0.0, 1));
+    // a locked grain given a spin, and a spin too fast for a grain
+    let both = GOOD
+        .replacen(list, spinning, 1)
+        .replacen("material = \"sand\"\nfill", lock, 1);
+    let error =
+        match Scenario::parse(&both, Path::new("bad.toml")).and_then(|s| s.build().map(drop)) {
+            Ok(()) => panic!("a locked grain was given a spin"),
+            Err(e) => e.to_string(),
+        };
+    assert_names(&error, "grains[0].fill.grains[0].angular_velocity");
+    assert!(error.contains("lock_rotation"), "{error}");
+    let fast = spinning.replace("-2.5", "1e8");
+    assert_names(
+        &error_of(list, &fast),
+        "grains[0].fill.grains[0].angular_velocity",
+    );
+    assert_names(
+        &error_of(list, &spinning.replace("-2.5", "[1.0]")),
+        "angular_velocity",
+    );
+}

@@ -6,9 +6,10 @@
 
 use crate::app::{App, GrainSpec};
 use crate::capillary::{BridgeVolume, CapillaryParams};
+use crate::components::{AngularVelocity, RotationLocked};
 use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
-use crate::math::{DIM, IDENTITY, Vector, parry, pose};
+use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, Vector, ang_norm2, parry, pose};
 use crate::measure::MeasureParams;
 use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
 use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
@@ -107,6 +108,15 @@ pub(crate) fn vector<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vector, D
         return Err(serde::de::Error::invalid_length(v.len(), &COMPONENTS));
     }
     Ok(Vector::from_slice(&v))
+}
+
+/// An angular velocity: a number in 2D (rad/s, counter-clockwise), a vector of 3 components
+/// in 3D (rad/s).
+fn angular<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AngVector, D::Error> {
+    #[cfg(feature = "dim2")]
+    return f64::deserialize(d);
+    #[cfg(feature = "dim3")]
+    return vector(d);
 }
 
 /// A list of [`vector`]s.
@@ -282,6 +292,9 @@ pub struct GrainSet {
     /// false.
     #[serde(default)]
     pub wet: bool,
+    /// Whether the grains' rotation is locked: they slide but never turn. Default false.
+    #[serde(default)]
+    pub lock_rotation: bool,
     /// Where they are.
     pub fill: FillSpec,
 }
@@ -429,6 +442,11 @@ pub struct GrainEntry {
     #[serde(default)]
     #[serde(deserialize_with = "vector")]
     pub velocity: Vector,
+    /// Initial angular velocity (rad/s): a number in 2D (counter-clockwise), a vector in 3D.
+    /// Default 0.
+    #[serde(default)]
+    #[serde(deserialize_with = "angular")]
+    pub angular_velocity: AngVector,
 }
 
 /// An expected final value.
@@ -559,6 +577,40 @@ impl Scenario {
         } else {
             Err(self.error(key, format!("must be finite, not {v}")))
         }
+    }
+
+    /// The initial angular velocity of grain `g` (of `radius`) of the grain set `set` at
+    /// `key`: its list entry's (0 for the other fills), its rim no faster than [`MAX_SPEED`],
+    /// and none for a grain whose rotation is locked.
+    fn spin(
+        &self,
+        key: &str,
+        set: &GrainSet,
+        g: usize,
+        radius: f64,
+    ) -> Result<AngVector, ScenarioError> {
+        let FillSpec::List(list) = &set.fill else {
+            return Ok(ANG_ZERO);
+        };
+        let w = list.grains[g].angular_velocity;
+        let at = format!("{key}.fill.grains[{g}].angular_velocity");
+        let rim = ang_norm2(w).sqrt() * radius;
+        if !rim.is_finite() {
+            return Err(self.error(at, "must be finite"));
+        }
+        if rim > MAX_SPEED {
+            return Err(self.error(
+                at,
+                format!("its rim turns at {rim} m/s, faster than {MAX_SPEED} m/s"),
+            ));
+        }
+        if set.lock_rotation && w != ANG_ZERO {
+            return Err(self.error(
+                at,
+                format!("{key}.lock_rotation is true: a locked grain cannot turn"),
+            ));
+        }
+        Ok(w)
     }
 
     /// A velocity below [`MAX_SPEED`].
@@ -795,17 +847,26 @@ impl Scenario {
                     ));
                 }
                 placed.add(position, radius, format!("{key}'s grain {g}"));
+                let spin = self.spin(&key, set, g, radius)?;
                 let spec = GrainSpec {
                     position,
                     radius,
                     material,
                     velocity,
                 };
+                let grain = app.spawn_grain(spec);
                 if set.wet {
-                    app.spawn_wet_grain(spec);
-                } else {
-                    app.spawn_grain(spec);
+                    app.make_wet(grain);
                 }
+                let components = &mut app.world;
+                if set.lock_rotation {
+                    components
+                        .insert_one(grain, RotationLocked)
+                        .expect("a live grain");
+                }
+                components
+                    .insert_one(grain, AngularVelocity(spin))
+                    .expect("a live grain");
             }
         }
         Ok(app)
