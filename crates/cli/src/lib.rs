@@ -392,8 +392,9 @@ pub fn main() -> Result<()> {
                 files
             };
             let (estimate, how) = check::estimate(&files, &out)?;
+            let plural = if files.len() == 1 { "" } else { "s" };
             println!(
-                "checking {} scenarios: about {:.0} min ({how})",
+                "checking {} scenario{plural}: about {:.0} min ({how})",
                 files.len(),
                 (estimate / 60.0).ceil()
             );
