@@ -13,7 +13,7 @@ use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, Vector, ang_norm2, parry, 
 use crate::measure::MeasureParams;
 use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
 use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
-use crate::systems::Lift;
+use crate::systems::{Motion, MotionPiece};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -171,9 +171,37 @@ pub struct WallSpec {
     /// Its material.
     pub material: String,
     /// A constant lift: the wall moves at `lift.velocity` from `lift.start` on and is removed
-    /// once it clears every grain. Absent: the wall is fixed.
+    /// once it clears every grain. The shorthand of a `motion` of one piece.
     #[serde(default)]
     pub lift: Option<LiftSpec>,
+    /// A prescribed motion: pieces in time order, apart; the wall is at rest outside them.
+    /// Absent (and no `lift`): the wall is fixed.
+    #[serde(default)]
+    pub motion: Option<Vec<MotionSpec>>,
+    /// The time (s) the wall is removed at (0: released at once, after the settling).
+    #[serde(default)]
+    pub remove_at: Option<f64>,
+}
+
+/// A piece of a wall's motion.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSpec {
+    /// Start time (s). Default 0.
+    #[serde(default)]
+    pub start: f64,
+    /// End time (s). Default: none (the piece goes on; only the last piece may).
+    #[serde(default)]
+    pub end: Option<f64>,
+    /// Velocity (m/s). Default 0.
+    #[serde(default)]
+    #[serde(deserialize_with = "vector")]
+    pub velocity: Vector,
+    /// Angular velocity about the wall's origin (rad/s): a number in 2D (counter-clockwise),
+    /// a vector in 3D. Default 0.
+    #[serde(default)]
+    #[serde(deserialize_with = "angular")]
+    pub angular_velocity: AngVector,
 }
 
 /// A wall's lift.
@@ -934,20 +962,83 @@ impl Scenario {
             &wall.material,
         )?;
         let entity = app.spawn_wall(shape, material, position, IDENTITY);
-        if let Some(lift) = &wall.lift {
-            let velocity = self.speed(&format!("wall[{k}].lift.velocity"), lift.velocity)?;
-            self.non_negative(&format!("wall[{k}].lift.start"), lift.start)?;
+        if let Some(motion) = self.motion(k, wall)? {
             app.world
-                .insert_one(
-                    entity,
-                    Lift {
-                        velocity,
-                        start: lift.start,
-                    },
-                )
+                .insert_one(entity, motion)
                 .expect("the wall was just spawned");
         }
         Ok(())
+    }
+
+    /// The motion of wall `k`, checked: its `lift` or its `motion` (not both), and its
+    /// `remove_at`; `None` for a fixed wall.
+    fn motion(&self, k: usize, wall: &WallSpec) -> Result<Option<Motion>, ScenarioError> {
+        let key = format!("wall[{k}]");
+        let mut motion = match (&wall.lift, &wall.motion) {
+            (Some(_), Some(_)) => {
+                return Err(self.error(
+                    format!("{key}.motion"),
+                    "give `lift` (a constant lift) or `motion`, not both",
+                ));
+            }
+            (Some(lift), None) => {
+                let velocity = self.speed(&format!("{key}.lift.velocity"), lift.velocity)?;
+                self.non_negative(&format!("{key}.lift.start"), lift.start)?;
+                Motion::lift(velocity, lift.start)
+            }
+            (None, Some(pieces)) => {
+                let mut checked: Vec<MotionPiece> = Vec::with_capacity(pieces.len());
+                for (p, piece) in pieces.iter().enumerate() {
+                    let at = format!("{key}.motion[{p}]");
+                    self.non_negative(&format!("{at}.start"), piece.start)?;
+                    if let Some(before) = checked.last()
+                        && piece.start < before.end
+                    {
+                        let end = before.end;
+                        return Err(self.error(
+                            format!("{at}.start"),
+                            format!(
+                                "{} s is before the end of the piece before it ({end} s):                                  pieces come in time order, apart",
+                                piece.start
+                            ),
+                        ));
+                    }
+                    let end = piece.end.unwrap_or(f64::INFINITY);
+                    if end.is_nan() || end <= piece.start {
+                        return Err(self.error(
+                            format!("{at}.end"),
+                            format!("must be after its start ({} s), not {end}", piece.start),
+                        ));
+                    }
+                    let spin = piece.angular_velocity;
+                    if !ang_norm2(spin).is_finite() {
+                        return Err(self.error(format!("{at}.angular_velocity"), "must be finite"));
+                    }
+                    checked.push(MotionPiece {
+                        start: piece.start,
+                        end,
+                        velocity: self.speed(&format!("{at}.velocity"), piece.velocity)?,
+                        angular_velocity: spin,
+                    });
+                }
+                Motion {
+                    pieces: checked,
+                    remove_at: None,
+                    remove_when_clear: false,
+                }
+            }
+            (None, None) if wall.remove_at.is_some() => Motion {
+                pieces: Vec::new(),
+                remove_at: None,
+                remove_when_clear: false,
+            },
+            (None, None) => return Ok(None),
+        };
+        if let Some(at) = wall.remove_at {
+            self.non_negative(&format!("{key}.remove_at"), at)?;
+            motion.remove_at = Some(at);
+        }
+        Ok(Some(motion))
     }
 
     fn mesh(

@@ -13,4 +13,4 @@ pub use capillary::capillary;
 pub use lost_grains::lost_grains;
 pub use measure::{measure, observables};
 pub use nscd_solve::nscd_solve;
-pub use wall_lift::{Lift, wall_lift};
+pub use wall_lift::{Motion, MotionPiece, wall_lift};
