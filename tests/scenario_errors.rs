@@ -385,3 +385,25 @@ fn a_listed_grain_starts_turning_and_a_locked_set_never_turns() {
         "angular_velocity",
     );
 }
+
+#[test]
+fn a_fixed_grain_given_a_velocity_is_refused() {
+    let list =
+        r#"fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }] }"#;
+    let moving = list.replace(
+        "radius = 0.0003 }",
+        "radius = 0.0003, velocity = [0.1, 0.0] }",
+    );
+    let text = GOOD.replacen(list, &moving, 1).replacen(
+        "material = \"sand\"\nfill",
+        "material = \"sand\"\nfixed = true\nfill",
+        1,
+    );
+    let error =
+        match Scenario::parse(&text, Path::new("bad.toml")).and_then(|s| s.build().map(drop)) {
+            Ok(()) => panic!("a fixed grain was given a velocity"),
+            Err(e) => e.to_string(),
+        };
+    assert_names(&error, "grains[0].fill.grains[0]");
+    assert!(error.contains("fixed"), "{error}");
+}

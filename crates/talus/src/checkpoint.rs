@@ -4,7 +4,7 @@
 
 use crate::app::App;
 use crate::components::{
-    AngularVelocity, BodyId, Bridge, Grain, Orientation, Origin, Position, RotationLocked,
+    AngularVelocity, BodyId, Bridge, Fixed, Grain, Orientation, Origin, Position, RotationLocked,
     Velocity, Wall, Wet,
 };
 use crate::math::{AngVector, DIM, Rotation, Vector};
@@ -27,6 +27,7 @@ struct GrainState {
     angular_velocity: AngVector,
     wet: bool,
     locked: bool,
+    fixed: bool,
 }
 
 /// A wall's motion (its shape and lift come from the scenario).
@@ -125,9 +126,10 @@ impl Checkpoint {
                 &AngularVelocity,
                 Option<&Wet>,
                 Option<&RotationLocked>,
+                Option<&Fixed>,
             )>()
             .iter()
-            .map(|(id, g, x, o, q, v, w, wet, locked)| GrainState {
+            .map(|(id, g, x, o, q, v, w, wet, locked, fixed)| GrainState {
                 id: id.0,
                 grain: (g.radius, g.mass, g.inertia, g.material),
                 position: x.0,
@@ -137,6 +139,7 @@ impl Checkpoint {
                 angular_velocity: w.0,
                 wet: wet.is_some(),
                 locked: locked.is_some(),
+                fixed: fixed.is_some(),
             })
             .collect();
         grains.sort_by_key(|g| g.id);
@@ -257,6 +260,9 @@ impl Checkpoint {
             }
             if g.locked {
                 world.insert_one(e, RotationLocked).expect("just spawned");
+            }
+            if g.fixed {
+                world.insert_one(e, Fixed).expect("just spawned");
             }
             entities.insert(g.id, e);
         }

@@ -51,6 +51,11 @@ pub struct Grain {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RotationLocked;
 
+/// Marks a fixed grain: infinite mass and inertia, no gravity, never moved; it holds the
+/// grains that touch it as a wall does (a glued floor, a bead to hang others from).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Fixed;
+
 /// A kinematic wall: infinite mass, moved only by its prescribed velocity.
 #[derive(Clone, Debug)]
 pub struct Wall {

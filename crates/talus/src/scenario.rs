@@ -6,7 +6,7 @@
 
 use crate::app::{App, GrainSpec};
 use crate::capillary::{BridgeVolume, CapillaryParams};
-use crate::components::{AngularVelocity, RotationLocked};
+use crate::components::{AngularVelocity, Fixed, RotationLocked};
 use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, Vector, ang_norm2, parry, pose};
@@ -323,6 +323,10 @@ pub struct GrainSet {
     /// Whether the grains' rotation is locked: they slide but never turn. Default false.
     #[serde(default)]
     pub lock_rotation: bool,
+    /// Whether the grains are fixed: never moved, not weighed, holding the grains that touch
+    /// them as a wall does. Default false.
+    #[serde(default)]
+    pub fixed: bool,
     /// Where they are.
     pub fill: FillSpec,
 }
@@ -891,6 +895,15 @@ impl Scenario {
                     components
                         .insert_one(grain, RotationLocked)
                         .expect("a live grain");
+                }
+                if set.fixed {
+                    if velocity != Vector::ZERO || spin != ANG_ZERO {
+                        return Err(self.error(
+                            format!("{key}.fill.grains[{g}]"),
+                            format!("{key}.fixed is true: a fixed grain has no velocity"),
+                        ));
+                    }
+                    components.insert_one(grain, Fixed).expect("a live grain");
                 }
                 components
                     .insert_one(grain, AngularVelocity(spin))

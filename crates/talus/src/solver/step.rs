@@ -150,7 +150,9 @@ fn sub_step(
         .map(|(&x, b)| x + lead * b.v)
         .collect();
 
-    for b in &mut bodies.vel[..bodies.grains] {
+    // a fixed grain (zero inverse mass) is not weighed
+    let weighed = bodies.vel[..bodies.grains].iter_mut().zip(&bodies.inv_mass);
+    for (b, _) in weighed.filter(|(_, im)| **im > 0.0) {
         b.v += dt * params.gravity;
     }
     contacts.clear();
@@ -305,6 +307,10 @@ fn prepare<'a>(
             let a_j = -r_j * n;
             let (im, ij) = (&bodies.inv_mass, &bodies.inv_inertia);
             let w_nn = im[iu] + im[ju];
+            // two fixed bodies (fixed grains, or one against a wall) have nothing to solve
+            if w_nn == 0.0 {
+                return None;
+            }
             let w_tt = w_nn + a_i.length_squared() * ij[iu] + a_j.length_squared() * ij[ju];
             let (ma, mb) = (bodies.material[iu], bodies.material[ju]);
             let w_rr = ij[iu] + ij[ju];

@@ -1,7 +1,8 @@
 //! `broad_phase`: extracts the dense body arrays and lists the candidate contacts.
 
 use crate::components::{
-    AngularVelocity, BodyId, Bridge, Grain, Orientation, Position, RotationLocked, Velocity, Wall,
+    AngularVelocity, BodyId, Bridge, Fixed, Grain, Orientation, Position, RotationLocked, Velocity,
+    Wall,
 };
 use crate::math::pose;
 use crate::resources::Resources;
@@ -97,22 +98,30 @@ fn gather(world: &World, bodies: &mut SolverBodies) {
             &Velocity,
             &AngularVelocity,
             Option<&RotationLocked>,
+            Option<&Fixed>,
         )>()
         .iter()
-        .map(|(e, id, g, x, q, v, w, locked)| (*id, e, *g, x.0, q.0, v.0, w.0, locked.is_some()))
+        .map(|(e, id, g, x, q, v, w, locked, fixed)| {
+            let held = (locked.is_some(), fixed.is_some());
+            (*id, e, *g, x.0, q.0, v.0, w.0, held)
+        })
         .collect();
     grains.sort_unstable_by_key(|g| g.0);
-    for (id, entity, grain, x, q, v, w, locked) in grains {
+    for (id, entity, grain, x, q, v, w, (locked, fixed)) in grains {
         bodies.entity.push(entity);
         bodies.id.push(id.0);
         bodies.x.push(x);
         bodies.q.push(q);
         bodies.vel.push(BodyVelocity { v, w });
         bodies.radius.push(grain.radius);
-        bodies.inv_mass.push(1.0 / grain.mass);
         bodies
-            .inv_inertia
-            .push(if locked { 0.0 } else { 1.0 / grain.inertia });
+            .inv_mass
+            .push(if fixed { 0.0 } else { 1.0 / grain.mass });
+        bodies.inv_inertia.push(if locked || fixed {
+            0.0
+        } else {
+            1.0 / grain.inertia
+        });
         bodies.material.push(grain.material);
     }
     bodies.grains = bodies.x.len();
