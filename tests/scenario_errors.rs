@@ -407,3 +407,17 @@ fn a_fixed_grain_given_a_velocity_is_refused() {
     assert_names(&error, "grains[0].fill.grains[0]");
     assert!(error.contains("fixed"), "{error}");
 }
+
+#[test]
+fn form_within_is_refused_on_dry_grains_and_when_negative() {
+    let dry = "material = \"sand\"\nform_within = 1e-5\nfill";
+    assert_names(
+        &error_of("material = \"sand\"\nfill", dry),
+        "grains[0].form_within",
+    );
+    let negative = "material = \"sand\"\nwet = true\nform_within = -1e-5\nfill";
+    assert_names(
+        &error_of("material = \"sand\"\nfill", negative),
+        "grains[0].form_within",
+    );
+}

@@ -6,7 +6,8 @@
 
 use crate::app::{App, GrainSpec};
 use crate::capillary::{BridgeVolume, CapillaryParams};
-use crate::components::{AngularVelocity, Fixed, RotationLocked};
+use crate::components::{AngularVelocity, BodyId, Bridge, Fixed, Grain, RotationLocked};
+use crate::geometry::CellGrid;
 use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
 use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, Vector, ang_norm2, parry, pose};
@@ -14,6 +15,7 @@ use crate::measure::MeasureParams;
 use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
 use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
 use crate::systems::{Motion, MotionPiece};
+use hecs::Entity;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -327,6 +329,11 @@ pub struct GrainSet {
     /// them as a wall does. Default false.
     #[serde(default)]
     pub fixed: bool,
+    /// A gap (m): wet grains of this set start with a capillary bridge to every wet grain
+    /// whose gap to them is at most this, so that a bead can start hanging at a gap. Default:
+    /// none (bridges form where grains touch).
+    #[serde(default)]
+    pub form_within: Option<f64>,
     /// Where they are.
     pub fill: FillSpec,
 }
@@ -852,7 +859,18 @@ impl Scenario {
             return Err(self.error("grains", "no grains: add a `[[grains]]` set"));
         }
         let mut placed = Placed::default();
+        // each wet grain with the gap within which it starts bridged, for `form_within`
+        let mut bridged: Vec<(Entity, Vector, f64, f64)> = Vec::new();
         for (k, set) in self.grains.iter().enumerate() {
+            if let Some(gap) = set.form_within {
+                self.non_negative(&format!("grains[{k}].form_within"), gap)?;
+                if !set.wet {
+                    return Err(self.error(
+                        format!("grains[{k}].form_within"),
+                        format!("grains[{k}].wet is false: only wet grains form bridges"),
+                    ));
+                }
+            }
             let key = format!("grains[{k}]");
             let material = self.material(
                 &format!("{key}.material"),
@@ -908,9 +926,77 @@ impl Scenario {
                 components
                     .insert_one(grain, AngularVelocity(spin))
                     .expect("a live grain");
+                if set.wet {
+                    bridged.push((grain, position, radius, set.form_within.unwrap_or(0.0)));
+                }
             }
         }
+        self.initial_bridges(&mut app, &bridged)?;
         Ok(app)
+    }
+
+    /// Bridges the pairs of `wet` grains (entity, centre, radius, `form_within` of its set)
+    /// whose gap is at most the larger of their sets' `form_within`, above 0, sharing the
+    /// liquid as bridges formed at the start of the run would.
+    fn initial_bridges(
+        &self,
+        app: &mut App,
+        wet: &[(Entity, Vector, f64, f64)],
+    ) -> Result<(), ScenarioError> {
+        let reach = wet.iter().map(|w| w.3).fold(0.0, f64::max);
+        if reach == 0.0 {
+            return Ok(());
+        }
+        let positions: Vec<Vector> = wet.iter().map(|w| w.1).collect();
+        let r_max = wet.iter().map(|w| w.2).fold(0.0, f64::max);
+        let mut grid = CellGrid::default();
+        grid.build(&positions, 2.0 * r_max + reach);
+        let pairs = grid.pairs(&positions, |a, b| {
+            let (a, b) = (&wet[a as usize], &wet[b as usize]);
+            a.1.distance(b.1) - a.2 - b.2 <= a.3.max(b.3)
+        });
+        let law = &app.resources.params.capillary;
+        let wet_mass: f64 = wet
+            .iter()
+            .map(|w| app.world.get::<&Grain>(w.0).expect("a live grain").mass)
+            .sum();
+        let volume = law.bond_volume(wet_mass, pairs.len());
+        let d_rupture = law.rupture_distance(volume);
+        let id = |e: Entity| *app.world.get::<&BodyId>(e).expect("a live grain");
+        let mut bridges = Vec::with_capacity(pairs.len());
+        for [a, b] in pairs {
+            let (a, b) = (&wet[a as usize], &wet[b as usize]);
+            let gap = a.1.distance(b.1) - a.2 - b.2;
+            if gap > d_rupture {
+                let k = self
+                    .grains
+                    .iter()
+                    .position(|s| s.form_within == Some(a.3.max(b.3)));
+                return Err(self.error(
+                    format!("grains[{}].form_within", k.unwrap_or(0)),
+                    format!(
+                        "a pair {gap:e} m apart is beyond the rupture distance of its bridge,                          {d_rupture:e} m: it would break at once"
+                    ),
+                ));
+            }
+            let (ends, ids) = match (id(a.0), id(b.0)) {
+                (i, j) if i.0 < j.0 => ([a.0, b.0], [i, j]),
+                (i, j) => ([b.0, a.0], [j, i]),
+            };
+            bridges.push(Bridge {
+                a: ends[0],
+                b: ends[1],
+                ids,
+                volume,
+                d_rupture,
+                formed_at: 0.0,
+            });
+        }
+        bridges.sort_by_key(Bridge::key);
+        for bridge in bridges {
+            app.world.spawn((bridge,));
+        }
+        Ok(())
     }
 
     fn spawn_wall(&self, app: &mut App, k: usize, wall: &WallSpec) -> Result<(), ScenarioError> {
