@@ -182,13 +182,18 @@ const HALF_SHELL: [Cell; 13] = [
 mod tests {
     use super::*;
 
+    /// `count` points at random in the cube [-1, 1]^DIM.
+    fn random_points(seed: u64, count: usize) -> Vec<Vector> {
+        let mut next = crate::math::uniform_sequence(seed);
+        (0..count)
+            .map(|_| Vector::from_array(std::array::from_fn(|_| next() * 2.0 - 1.0)))
+            .collect()
+    }
+
     /// The grid finds exactly the pairs a brute-force search finds.
     #[test]
     fn grid_pairs_match_brute_force() {
-        let mut next = crate::math::uniform_sequence(12345);
-        let positions: Vec<Vector> = (0..400)
-            .map(|_| Vector::from_array(std::array::from_fn(|_| next() * 2.0 - 1.0)))
-            .collect();
+        let positions = random_points(12345, 400);
         let reach = 0.17;
         let mut grid = CellGrid::default();
         grid.build(&positions, reach);
@@ -212,10 +217,7 @@ mod tests {
     /// none farther than a cell from it.
     #[test]
     fn the_grains_near_a_box_hold_those_inside_it() {
-        let mut next = crate::math::uniform_sequence(777);
-        let positions: Vec<Vector> = (0..2000)
-            .map(|_| Vector::from_array(std::array::from_fn(|_| next() * 2.0 - 1.0)))
-            .collect();
+        let positions = random_points(777, 2000);
         let cell = 0.1;
         let mut grid = CellGrid::default();
         grid.build(&positions, cell);
