@@ -114,10 +114,11 @@ impl WallShape {
     /// The contacts between this wall at `pose` and a grain of `radius` centred at `center`
     /// whose gap is at most `reach` (m), each with its feature, the nearest first: where the
     /// wall is made of parts, one for each part the grain is near, but none on a part's
-    /// boundary (a vertex, or in 3D an edge) where another part is at least as near: the
-    /// grain touches the other part there, and two parts that meet it at a shared vertex give
-    /// one contact, a grain over a flat joint one contact, not a second one with the joint's
-    /// vertex that would throw it up; else the one of [`WallShape::contact`], feature 0.
+    /// boundary (a vertex, or in 3D an edge) where another part is at least as near on the
+    /// same side of the grain (normals less than 90° apart): the grain touches the other part
+    /// there, so two parts that meet it at a shared vertex give one contact, and a grain over
+    /// a flat joint one contact, not a second one with the joint's vertex that would throw it
+    /// up; else the one of [`WallShape::contact`], feature 0.
     pub fn contacts(
         &self,
         pose: &Pose,
@@ -147,8 +148,10 @@ impl WallShape {
         near.sort_by(|a, b| a.1.gap.total_cmp(&b.1.gap).then(a.0.cmp(&b.0)));
         let mut found: Vec<(u32, WallContact)> = Vec::with_capacity(near.len());
         for (feature, c, boundary) in near {
-            // `found` is nearest first: its first contact is the nearest
-            if !(boundary && found.first().is_some_and(|f| f.1.gap <= c.gap)) {
+            // `found` holds the nearer ones
+            let behind =
+                |f: &(u32, WallContact)| f.1.gap <= c.gap && f.1.normal.dot(c.normal) > 0.0;
+            if !(boundary && found.iter().any(behind)) {
                 found.push((feature, c));
             }
         }
@@ -374,6 +377,28 @@ mod tests {
         let c = shape.contact(&pose, at(1.0, 1.5), 0.1).unwrap();
         assert!((c.gap - 0.4).abs() < 1e-15);
         assert_eq!(c.normal, UP);
+    }
+
+    #[test]
+    fn a_part_s_end_that_faces_the_grain_from_the_other_side_keeps_its_contact() {
+        use parry::shape::SharedShape;
+        let p = |x: f64, up: f64| x * Vector::X + up * UP;
+        // a floor, and above the grain a ceiling that ends right over it (its vertex)
+        let vertices = vec![p(-1.0, 0.0), p(1.0, 0.0), p(-1.0, 0.2), p(0.0, 0.2)];
+        let shape = WallShape::Shape(SharedShape::polyline(vertices, Some(vec![[0, 1], [2, 3]])));
+        let identity = pose(Vector::ZERO, IDENTITY);
+        let found = shape.contacts(&identity, p(0.0, 0.1), 0.1, 1e-3);
+        let normals: Vec<Vector> = found.iter().map(|f| f.1.normal).collect();
+        assert_eq!(normals.len(), 2, "{found:?}");
+        assert!(
+            normals.contains(&UP) && normals.contains(&-UP),
+            "{normals:?}"
+        );
+        // the same ceiling ending beside the grain, over the floor: its end is behind the floor
+        let vertices = vec![p(-1.0, 0.0), p(1.0, 0.0), p(-1.0, 0.0), p(-0.05, 0.0)];
+        let shape = WallShape::Shape(SharedShape::polyline(vertices, Some(vec![[0, 1], [2, 3]])));
+        let found = shape.contacts(&identity, p(0.0, 0.1), 0.1, 2e-2);
+        assert_eq!(found.len(), 1, "{found:?}");
     }
 
     #[test]
