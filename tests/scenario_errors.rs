@@ -421,3 +421,42 @@ fn form_within_is_refused_on_dry_grains_and_when_negative() {
         "grains[0].form_within",
     );
 }
+
+/// A deposit `within` a named cylinder wall fills it as `base` and `width` written by hand do,
+/// and a missing, wrong or doubled name is refused with its key.
+#[test]
+fn a_deposit_within_a_named_enclosure_fills_it() {
+    let preset = include_str!("../assets/scenarios/quick-2d-dry.toml");
+    let named = r#"within = "enclosure","#;
+    assert!(preset.contains(named) && preset.contains("name = \"enclosure\"\n"));
+    let positions = |text: &str| -> Result<Vec<[f64; 2]>, String> {
+        let app = Scenario::parse(text, Path::new("bad.toml"))
+            .and_then(|s| s.build())
+            .map_err(|e| e.to_string())?;
+        let mut grains: Vec<(u32, [f64; 2])> = app
+            .world
+            .query::<(&talus2d::BodyId, &talus2d::Grain, &talus2d::Position)>()
+            .iter()
+            .map(|(id, _, x)| (id.0, x.0.to_array()))
+            .collect();
+        grains.sort_by_key(|g| g.0);
+        Ok(grains.into_iter().map(|g| g.1).collect())
+    };
+    let by_hand = preset.replacen(named, "base = [0.0, 0.0], width = 0.04,", 1);
+    assert_eq!(positions(preset).unwrap(), positions(&by_hand).unwrap());
+    let fill = |within: &str| preset.replacen(named, within, 1);
+    let missing = positions(&fill(r#"within = "walls","#)).unwrap_err();
+    assert_names(&missing, "grains[0].fill.within");
+    assert!(missing.contains("\"walls\""), "{missing}");
+    let both = fill(r#"within = "enclosure", width = 0.04,"#);
+    assert_names(&positions(&both).unwrap_err(), "grains[0].fill.within");
+    assert_names(&positions(&fill("")).unwrap_err(), "grains[0].fill.base");
+    let floor = preset.replacen("name = \"enclosure\"\n", "", 1).replacen(
+        "[[wall]]",
+        "[[wall]]\nname = \"enclosure\"",
+        1,
+    );
+    let error = positions(&floor).unwrap_err();
+    assert_names(&error, "grains[0].fill.within");
+    assert!(error.contains("not a `cylinder`"), "{error}");
+}

@@ -105,9 +105,9 @@ impl Case {
         let mut doc: Value = toml::from_str(text).context(*file)?;
         let f = self.scale();
         let horizontal = usize::from(self.dim) - 1;
-        // every length of the enclosure, the floor's and the domain's horizontal extents
-        let lengths: [(&str, usize); 8] = [
-            ("grains.0.fill.width", 1),
+        // every length of the enclosure (the deposit fills it `within`), the floor's and the
+        // domain's horizontal extents
+        let lengths: [(&str, usize); 7] = [
             ("wall.1.shape.radius", 1),
             ("wall.1.shape.height", 1),
             ("wall.1.shape.center", usize::from(self.dim)),
@@ -138,10 +138,10 @@ impl Case {
             crate::sweep::set(&mut doc, "wall.1.lift.start", &Value::Float(rest))
                 .map_err(|e| anyhow!("{file}: {e}"))?;
         }
-        let width = lookup(&doc, "grains.0.fill.width", file)?
+        let radius = lookup(&doc, "wall.1.shape.radius", file)?
             .as_float()
-            .ok_or_else(|| anyhow!("{file}: the fill's width is not a number"))?;
-        Ok((toml::to_string(&doc)?, width))
+            .ok_or_else(|| anyhow!("{file}: the enclosure's radius is not a number"))?;
+        Ok((toml::to_string(&doc)?, 2.0 * radius))
     }
 }
 

@@ -10,7 +10,7 @@ use crate::components::{AngularVelocity, BodyId, Bridge, Fixed, Grain, RotationL
 use crate::geometry::CellGrid;
 use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
-use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, Vector, ang_norm2, parry, pose};
+use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, UP, Vector, ang_norm2, parry, pose};
 use crate::measure::MeasureParams;
 use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
 use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
@@ -121,6 +121,11 @@ fn angular<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AngVector, D::Error
     return vector(d);
 }
 
+/// A [`vector`] of a key that may be left out.
+fn some_vector<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vector>, D::Error> {
+    vector(d).map(Some)
+}
+
 /// A list of [`vector`]s.
 fn vectors<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Vector>, D::Error> {
     Vec::<Vec<f64>>::deserialize(d)?
@@ -168,6 +173,9 @@ pub struct FrictionSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
+    /// Its name, for a fill to take its region from (`within`). Default: none.
+    #[serde(default)]
+    pub name: Option<String>,
     /// Its geometry.
     pub shape: ShapeSpec,
     /// Its material.
@@ -383,11 +391,17 @@ pub struct RandomFill {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DepositFill {
-    /// The centre of the enclosure's floor, on its axis (m).
-    #[serde(deserialize_with = "vector")]
-    pub base: Vector,
+    /// The centre of the enclosure's floor, on its axis (m). With `width`, or `within`.
+    #[serde(default, deserialize_with = "some_vector")]
+    pub base: Option<Vector>,
     /// Width of the 2D box, or diameter of the 3D cylinder (m).
-    pub width: f64,
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// The name of the `cylinder` wall whose inside the deposit fills, in place of `base`
+    /// and `width` (its bottom's centre and its diameter), so that no width is written
+    /// twice.
+    #[serde(default)]
+    pub within: Option<String>,
     /// Number of grains.
     pub count: usize,
     /// Radii are uniform in `[radius[0], radius[1]]` (m).
@@ -650,6 +664,29 @@ impl Scenario {
             ));
         }
         Ok(w)
+    }
+
+    /// The bottom's centre and the diameter of the `cylinder` wall named `name`, for the fill
+    /// at `key`.
+    fn enclosure_named(&self, key: &str, name: &str) -> Result<(Vector, f64), ScenarioError> {
+        let Some(wall) = self.walls.iter().find(|w| w.name.as_deref() == Some(name)) else {
+            let names: Vec<&str> = self
+                .walls
+                .iter()
+                .filter_map(|w| w.name.as_deref())
+                .collect();
+            return Err(self.error(
+                format!("{key}.within"),
+                format!("no wall is named {name:?} (named: {names:?})"),
+            ));
+        };
+        match &wall.shape {
+            ShapeSpec::Cylinder(c) => Ok((c.center - 0.5 * c.height * UP, 2.0 * c.radius)),
+            _ => Err(self.error(
+                format!("{key}.within"),
+                format!("the wall named {name:?} is not a `cylinder`"),
+            )),
+        }
     }
 
     /// A velocity below [`MAX_SPEED`].
@@ -1232,18 +1269,32 @@ impl Scenario {
             FillSpec::Deposit(DepositFill {
                 base,
                 width,
+                within,
                 count,
                 radius,
                 seed,
             }) => {
-                let base = self.finite(&format!("{key}.base"), *base)?;
-                self.positive(&format!("{key}.width"), *width)?;
+                let (base, width) = match (within, base, width) {
+                    (Some(name), None, None) => self.enclosure_named(&key, name)?,
+                    (None, Some(base), Some(width)) => (*base, *width),
+                    (Some(_), _, _) => {
+                        return Err(self.error(
+                            format!("{key}.within"),
+                            "give `within` or `base` and `width`, not both",
+                        ));
+                    }
+                    (None, _, _) => {
+                        return Err(self.error(
+                            format!("{key}.base"),
+                            "a deposit needs `base` and `width`, or `within` (a cylinder wall's name)",
+                        ));
+                    }
+                };
+                let base = self.finite(&format!("{key}.base"), base)?;
+                self.positive(&format!("{key}.width"), width)?;
                 self.radius_range(&key, radius)?;
                 self.count(&key, *count)?;
-                let enclosure = Enclosure {
-                    base,
-                    width: *width,
-                };
+                let enclosure = Enclosure { base, width };
                 let grains = deposit(
                     enclosure,
                     *count,
