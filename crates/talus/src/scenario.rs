@@ -1582,7 +1582,8 @@ impl Placed {
                 .collect()
         });
         offsets.into_iter().find_map(|o| {
-            let c = std::array::from_fn(|d| centre[d] + o[d]);
+            // saturating: a grain placed absurdly far (a mutated file) lands in the last cell
+            let c = std::array::from_fn(|d| centre[d].saturating_add(o[d]));
             self.cells.get(&c)?.iter().find_map(|&k| {
                 let (y, s, name) = &self.grains[k as usize];
                 (x.distance(*y) < (r + s) * (1.0 - START_OVERLAP_TOLERANCE))

@@ -90,7 +90,7 @@ impl CellGrid {
     pub fn near(&self, lo: Vector, hi: Vector) -> Option<Vec<u32>> {
         let (from, to) = (cell_of(lo, self.cell_size), cell_of(hi, self.cell_size));
         let cells = (0..DIM).try_fold(1u64, |n, d| {
-            let across = u64::try_from(to[d] - from[d] + 1).ok()?;
+            let across = u64::try_from(to[d].checked_sub(from[d])?.checked_add(1)?).ok()?;
             n.checked_mul(across)
         })?;
         if cells > self.entries.len() as u64 {
@@ -144,7 +144,8 @@ fn cell_of(x: Vector, cell_size: f64) -> Cell {
 fn add(a: Cell, b: Cell) -> Cell {
     let mut c = a;
     for d in 0..DIM {
-        c[d] += b[d];
+        // saturating: the cell of a grain flung absurdly far is the last one
+        c[d] = c[d].saturating_add(b[d]);
     }
     c
 }
@@ -153,7 +154,7 @@ fn add(a: Cell, b: Cell) -> Cell {
 /// the first coordinate most significant.
 fn key(c: Cell) -> u64 {
     c.iter().fold(0u64, |k, &ci| {
-        (k << BITS) | ((ci + BIAS) as u64 & ((1u64 << BITS) - 1))
+        (k << BITS) | (ci.wrapping_add(BIAS) as u64 & ((1u64 << BITS) - 1))
     })
 }
 
