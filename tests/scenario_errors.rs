@@ -409,6 +409,37 @@ fn a_fixed_grain_given_a_velocity_is_refused() {
 }
 
 #[test]
+fn a_kinematic_grain_set_is_refused_fixed_locked_turning_or_given_velocities() {
+    let set = "material = \"sand\"\nfill";
+    let motion = "motion = [{ start = 0.0, velocity = [0.01, 0.0] }]";
+    let fixed = format!("material = \"sand\"\nfixed = true\n{motion}\nfill");
+    let error = error_of(set, &fixed);
+    assert_names(&error, "grains[0].motion");
+    assert!(error.contains("not both"), "{error}");
+    let turning = motion.replace(" }]", ", angular_velocity = 1.0 }]");
+    let locked = format!("material = \"sand\"\nlock_rotation = true\n{turning}\nfill");
+    assert_names(
+        &error_of(set, &locked),
+        "grains[0].motion[0].angular_velocity",
+    );
+    let overlapping = "motion = [{ start = 0.0, end = 0.2 }, { start = 0.1 }]";
+    assert_names(
+        &error_of(set, &format!("material = \"sand\"\n{overlapping}\nfill")),
+        "grains[0].motion[1].start",
+    );
+    let list = "radius = 0.0003 }";
+    let text = GOOD
+        .replacen(list, "radius = 0.0003, velocity = [0.1, 0.0] }", 1)
+        .replacen(set, &format!("material = \"sand\"\n{motion}\nfill"), 1);
+    let error = Scenario::parse(&text, Path::new("bad.toml"))
+        .and_then(|s| s.build().map(drop))
+        .unwrap_err()
+        .to_string();
+    assert_names(&error, "grains[0].fill.grains[0]");
+    assert!(error.contains("motion gives"), "{error}");
+}
+
+#[test]
 fn form_within_is_refused_on_dry_grains_and_when_negative() {
     let dry = "material = \"sand\"\nform_within = 1e-5\nfill";
     assert_names(

@@ -11,9 +11,14 @@ use crate::math::{AngVector, DIM, Rotation, Vector};
 use crate::measure::Observables;
 use crate::resources::Clock;
 use crate::solver::{ContactKey, Impulse};
+use crate::systems::Motion;
 use hecs::Entity;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+/// The layout of the checkpoint file, raised at each change of it (the checkpoints before the
+/// first numbered layout start with the dimension, 2 or 3).
+const FORMAT: u32 = 100;
 
 /// A grain as it moves.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,6 +33,8 @@ struct GrainState {
     wet: bool,
     locked: bool,
     fixed: bool,
+    /// A kinematic grain's prescribed motion.
+    motion: Option<Motion>,
 }
 
 /// A wall's motion (its shape and lift come from the scenario).
@@ -71,6 +78,8 @@ pub struct RunTotals {
 /// The state of a run at the end of a step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
+    /// [`FORMAT`], first, so that a checkpoint of another layout is told apart.
+    format: u32,
     dim: usize,
     time: f64,
     step: u64,
@@ -127,20 +136,24 @@ impl Checkpoint {
                 Option<&Wet>,
                 Option<&RotationLocked>,
                 Option<&Fixed>,
+                Option<&Motion>,
             )>()
             .iter()
-            .map(|(id, g, x, o, q, v, w, wet, locked, fixed)| GrainState {
-                id: id.0,
-                grain: (g.radius, g.mass, g.inertia, g.material),
-                position: x.0,
-                origin: o.0,
-                orientation: q.0,
-                velocity: v.0,
-                angular_velocity: w.0,
-                wet: wet.is_some(),
-                locked: locked.is_some(),
-                fixed: fixed.is_some(),
-            })
+            .map(
+                |(id, g, x, o, q, v, w, wet, locked, fixed, motion)| GrainState {
+                    id: id.0,
+                    grain: (g.radius, g.mass, g.inertia, g.material),
+                    position: x.0,
+                    origin: o.0,
+                    orientation: q.0,
+                    velocity: v.0,
+                    angular_velocity: w.0,
+                    wet: wet.is_some(),
+                    locked: locked.is_some(),
+                    fixed: fixed.is_some(),
+                    motion: motion.cloned(),
+                },
+            )
             .collect();
         grains.sort_by_key(|g| g.id);
         let mut walls: Vec<WallState> = world
@@ -177,6 +190,7 @@ impl Checkpoint {
             res.warm_start.iter().map(|(&k, &r)| (k, r)).collect();
         warm_start.sort_by_key(|w| w.0);
         Checkpoint {
+            format: FORMAT,
             dim: DIM,
             time: res.clock.time,
             step: res.clock.step,
@@ -264,6 +278,9 @@ impl Checkpoint {
             if g.fixed {
                 world.insert_one(e, Fixed).expect("just spawned");
             }
+            if let Some(motion) = &g.motion {
+                world.insert_one(e, motion.clone()).expect("just spawned");
+            }
             entities.insert(g.id, e);
         }
         let wall_entities: Vec<(u32, Entity)> = world
@@ -315,11 +332,36 @@ impl Checkpoint {
             path: path.to_owned(),
             reason,
         };
+        let (written, _) =
+            postcard::take_from_bytes::<u32>(&bytes).map_err(|e| format(e.to_string()))?;
+        if written != FORMAT {
+            return Err(format(format!(
+                "layout {written}, this build reads layout {FORMAT}: written by another talus"
+            )));
+        }
         let checkpoint: Checkpoint =
             postcard::from_bytes(&bytes).map_err(|e| format(e.to_string()))?;
         if checkpoint.dim != DIM {
             return Err(format(format!("it is {}D", checkpoint.dim)));
         }
         Ok(checkpoint)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_checkpoint_of_another_layout_is_refused_by_its_layout() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint.bin");
+        // a checkpoint before the numbered layouts starts with its dimension
+        std::fs::write(&path, postcard::to_stdvec(&(DIM, 0.5f64)).unwrap()).unwrap();
+        let message = Checkpoint::read(&path).unwrap_err().to_string();
+        assert!(
+            message.contains(&format!("layout {DIM}, this build reads layout {FORMAT}")),
+            "{message}"
+        );
     }
 }

@@ -51,8 +51,9 @@ pub struct Grain {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RotationLocked;
 
-/// Marks a fixed grain: infinite mass and inertia, no gravity, never moved; it holds the
-/// grains that touch it as a wall does (a glued floor, a bead to hang others from).
+/// Marks a fixed grain: infinite mass and inertia, no gravity, moved by nothing but its
+/// prescribed [`crate::systems::Motion`] if it has one (a kinematic grain); it holds the grains
+/// that touch it as a wall does (a glued floor, a bead to hang others from).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Fixed;
 

@@ -10,7 +10,7 @@ use crate::components::{AngularVelocity, BodyId, Bridge, Fixed, Grain, RotationL
 use crate::geometry::CellGrid;
 use crate::geometry::WallShape;
 use crate::materials::{MaterialId, MaterialTable};
-use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, UP, Vector, ang_norm2, parry, pose};
+use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, UP, Vector, ang_norm2, height, parry, pose};
 use crate::measure::MeasureParams;
 use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
 use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
@@ -337,6 +337,17 @@ pub struct GrainSet {
     /// them as a wall does. Default false.
     #[serde(default)]
     pub fixed: bool,
+    /// A height (m): the set's grains whose centre is below it are fixed, the others free (the
+    /// bottom layer of a deposit glued to the floor, as the collapse literature's rough base).
+    /// Default: none.
+    #[serde(default)]
+    pub glue_below: Option<f64>,
+    /// A prescribed motion, pieces `{ start, end, velocity, angular_velocity }` as a wall's,
+    /// each grain turning about its centre: the grains are kinematic, moved by it from t = 0
+    /// (at rest while the deposit settles) and by nothing else, holding the grains that touch
+    /// them as a moving wall does. Default: none.
+    #[serde(default)]
+    pub motion: Option<Vec<MotionSpec>>,
     /// A gap (m): wet grains of this set start with a capillary bridge to every wet grain
     /// whose gap to them is at most this, so that a bead can start hanging at a gap. Default:
     /// none (bridges form where grains touch).
@@ -915,6 +926,41 @@ impl Scenario {
                 &set.material,
             )?;
             let grains = self.fill(&key, &set.fill)?;
+            if let Some(h) = set.glue_below {
+                let at = format!("{key}.glue_below");
+                if !h.is_finite() {
+                    return Err(self.error(at, format!("must be finite, not {h}")));
+                }
+                if set.fixed || set.motion.is_some() {
+                    return Err(self.error(
+                        at,
+                        "the set is fixed or kinematic as a whole: give `glue_below` alone",
+                    ));
+                }
+            }
+            let motion = match &set.motion {
+                Some(_) if set.fixed => {
+                    return Err(self.error(
+                        format!("{key}.motion"),
+                        format!(
+                            "{key}.fixed is true: give `fixed` (at rest) or `motion`, not both"
+                        ),
+                    ));
+                }
+                Some(pieces) => Some(self.programme(&key, pieces)?),
+                None => None,
+            };
+            if set.lock_rotation
+                && let Some(turning) = motion
+                    .iter()
+                    .flatten()
+                    .position(|p| p.angular_velocity != ANG_ZERO)
+            {
+                return Err(self.error(
+                    format!("{key}.motion[{turning}].angular_velocity"),
+                    format!("{key}.lock_rotation is true: a locked grain cannot turn"),
+                ));
+            }
             if placed.grains.len() + grains.len() > MAX_GRAINS {
                 return Err(self.error(
                     key,
@@ -951,14 +997,27 @@ impl Scenario {
                         .insert_one(grain, RotationLocked)
                         .expect("a live grain");
                 }
-                if set.fixed {
+                let glued = set.glue_below.is_some_and(|h| height(position) < h);
+                if set.fixed || glued || motion.is_some() {
                     if velocity != Vector::ZERO || spin != ANG_ZERO {
-                        return Err(self.error(
-                            format!("{key}.fill.grains[{g}]"),
-                            format!("{key}.fixed is true: a fixed grain has no velocity"),
-                        ));
+                        let why = if set.fixed {
+                            format!("{key}.fixed is true: a fixed grain has no velocity")
+                        } else if glued {
+                            format!("{key}.glue_below fixes it: a fixed grain has no velocity")
+                        } else {
+                            format!("{key}.motion gives the grains' velocities")
+                        };
+                        return Err(self.error(format!("{key}.fill.grains[{g}]"), why));
                     }
                     components.insert_one(grain, Fixed).expect("a live grain");
+                }
+                if let Some(pieces) = &motion {
+                    let motion = Motion {
+                        pieces: pieces.clone(),
+                        remove_at: None,
+                        remove_when_clear: false,
+                    };
+                    components.insert_one(grain, motion).expect("a live grain");
                 }
                 components
                     .insert_one(grain, AngularVelocity(spin))
@@ -1122,47 +1181,11 @@ impl Scenario {
                 self.non_negative(&format!("{key}.lift.start"), lift.start)?;
                 Motion::lift(velocity, lift.start)
             }
-            (None, Some(pieces)) => {
-                let mut checked: Vec<MotionPiece> = Vec::with_capacity(pieces.len());
-                for (p, piece) in pieces.iter().enumerate() {
-                    let at = format!("{key}.motion[{p}]");
-                    self.non_negative(&format!("{at}.start"), piece.start)?;
-                    if let Some(before) = checked.last()
-                        && piece.start < before.end
-                    {
-                        let end = before.end;
-                        return Err(self.error(
-                            format!("{at}.start"),
-                            format!(
-                                "{} s is before the end of the piece before it ({end} s):                                  pieces come in time order, apart",
-                                piece.start
-                            ),
-                        ));
-                    }
-                    let end = piece.end.unwrap_or(f64::INFINITY);
-                    if end.is_nan() || end <= piece.start {
-                        return Err(self.error(
-                            format!("{at}.end"),
-                            format!("must be after its start ({} s), not {end}", piece.start),
-                        ));
-                    }
-                    let spin = piece.angular_velocity;
-                    if !ang_norm2(spin).is_finite() {
-                        return Err(self.error(format!("{at}.angular_velocity"), "must be finite"));
-                    }
-                    checked.push(MotionPiece {
-                        start: piece.start,
-                        end,
-                        velocity: self.speed(&format!("{at}.velocity"), piece.velocity)?,
-                        angular_velocity: spin,
-                    });
-                }
-                Motion {
-                    pieces: checked,
-                    remove_at: None,
-                    remove_when_clear: false,
-                }
-            }
+            (None, Some(pieces)) => Motion {
+                pieces: self.programme(&key, pieces)?,
+                remove_at: None,
+                remove_when_clear: false,
+            },
             (None, None) if wall.remove_at.is_some() => Motion {
                 pieces: Vec::new(),
                 remove_at: None,
@@ -1175,6 +1198,51 @@ impl Scenario {
             motion.remove_at = Some(at);
         }
         Ok(Some(motion))
+    }
+
+    /// The pieces of the `motion` of the wall or grain set at `key`, checked: in time order,
+    /// apart, each ending after it starts, only the last without an end.
+    fn programme(
+        &self,
+        key: &str,
+        pieces: &[MotionSpec],
+    ) -> Result<Vec<MotionPiece>, ScenarioError> {
+        let mut checked: Vec<MotionPiece> = Vec::with_capacity(pieces.len());
+        for (p, piece) in pieces.iter().enumerate() {
+            let at = format!("{key}.motion[{p}]");
+            self.non_negative(&format!("{at}.start"), piece.start)?;
+            if let Some(before) = checked.last()
+                && piece.start < before.end
+            {
+                let end = before.end;
+                return Err(self.error(
+                    format!("{at}.start"),
+                    format!(
+                        "{} s is before the end of the piece before it ({end} s): \
+                         pieces come in time order, apart",
+                        piece.start
+                    ),
+                ));
+            }
+            let end = piece.end.unwrap_or(f64::INFINITY);
+            if end.is_nan() || end <= piece.start {
+                return Err(self.error(
+                    format!("{at}.end"),
+                    format!("must be after its start ({} s), not {end}", piece.start),
+                ));
+            }
+            let spin = piece.angular_velocity;
+            if !ang_norm2(spin).is_finite() {
+                return Err(self.error(format!("{at}.angular_velocity"), "must be finite"));
+            }
+            checked.push(MotionPiece {
+                start: piece.start,
+                end,
+                velocity: self.speed(&format!("{at}.velocity"), piece.velocity)?,
+                angular_velocity: spin,
+            });
+        }
+        Ok(checked)
     }
 
     fn mesh(

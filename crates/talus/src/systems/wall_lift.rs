@@ -1,4 +1,4 @@
-//! `wall_lift`: the prescribed motion of kinematic walls.
+//! `wall_lift`: the prescribed motion of kinematic walls and grains.
 
 use crate::components::{AngularVelocity, Grain, Orientation, Position, Velocity, Wall};
 use crate::math::{ANG_ZERO, AngVector, Vector, height, pose};
@@ -7,7 +7,7 @@ use hecs::{Entity, World};
 
 /// A piece of a wall's prescribed motion: from `start` to `end` (s) the wall moves at
 /// `velocity` and turns at `angular_velocity` about its origin.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MotionPiece {
     /// Time the piece starts (s).
     pub start: f64,
@@ -19,11 +19,12 @@ pub struct MotionPiece {
     pub angular_velocity: AngVector,
 }
 
-/// A wall's prescribed motion: its pieces, in time order and apart (the wall is at rest
-/// outside them), and when it is removed: at `remove_at`, and, with `remove_when_clear`, once
-/// its bottom edge clears every grain (the lifted enclosure of the conical-pile test). The
-/// wall stands still while the deposit settles.
-#[derive(Clone, Debug, PartialEq)]
+/// A wall's or a kinematic grain's prescribed motion: its pieces, in time order and apart
+/// (the body is at rest outside them), and when it is removed: at `remove_at`, and, for a
+/// wall with `remove_when_clear`, once its bottom edge clears every grain (the lifted
+/// enclosure of the conical-pile test). The body stands still while the deposit settles. A
+/// grain with a motion is also [`crate::components::Fixed`]: contacts do not move it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Motion {
     /// The pieces.
     pub pieces: Vec<MotionPiece>,
@@ -59,9 +60,9 @@ impl Motion {
     }
 }
 
-/// Sets the velocities of the walls with a [`Motion`] for this step (none while the deposit
-/// settles) and despawns those it removes. The walls' positions and orientations are
-/// integrated with the grains' by `nscd_solve`.
+/// Sets the velocities of the walls and grains with a [`Motion`] for this step (none while the
+/// deposit settles) and despawns those it removes. Their positions and orientations are
+/// integrated with the other grains' by `nscd_solve`.
 pub fn wall_lift(world: &mut World, res: &mut Resources) {
     let Resources {
         clock,
@@ -72,7 +73,7 @@ pub fn wall_lift(world: &mut World, res: &mut Resources) {
     let mut moved = world.query::<(
         Entity,
         &Motion,
-        &Wall,
+        Option<&Wall>,
         &Position,
         &Orientation,
         &mut Velocity,
@@ -95,8 +96,8 @@ pub fn wall_lift(world: &mut World, res: &mut Resources) {
             motion.at(t)
         };
         let due = !*settling && motion.remove_at.is_some_and(|at| t >= at);
-        let clear =
-            motion.remove_when_clear && wall.shape.bottom(&pose(position.0, orientation.0)) > top;
+        let clear = motion.remove_when_clear
+            && wall.is_some_and(|w| w.shape.bottom(&pose(position.0, orientation.0)) > top);
         if due || clear {
             commands.despawn(entity);
         }
