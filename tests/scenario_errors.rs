@@ -440,6 +440,21 @@ fn a_kinematic_grain_set_is_refused_fixed_locked_turning_or_given_velocities() {
 }
 
 #[test]
+fn a_rough_floor_is_refused_off_a_box_or_under_a_grain() {
+    let plane = r#"shape = { kind = "plane", point = [0.0, 0.0], normal = [0.0, 1.0] }"#;
+    let rough = |r: &str| format!("rough_floor = {{ radius = {r} }}");
+    let on_plane = format!("{plane}\n{}", rough("[0.0003, 0.0003]"));
+    assert_names(&error_of(plane, &on_plane), "wall[0].rough_floor");
+    let floor = r#"shape = { kind = "box", center = [0.0, -0.001], half_extents = [0.01, 0.001] }"#;
+    let inverted = format!("{floor}\n{}", rough("[0.0003, 0.0001]"));
+    assert_names(&error_of(plane, &inverted), "wall[0].rough_floor.radius");
+    let under = format!("{floor}\n{}", rough("[0.0005, 0.0005]"));
+    let error = error_of(plane, &under);
+    assert_names(&error, "grains[0].fill.grains[0]");
+    assert!(error.contains("wall[0].rough_floor's grain"), "{error}");
+}
+
+#[test]
 fn form_within_is_refused_on_dry_grains_and_when_negative() {
     let dry = "material = \"sand\"\nform_within = 1e-5\nfill";
     assert_names(

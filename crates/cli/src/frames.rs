@@ -910,6 +910,7 @@ mod tests {
                 mass: 1e-5,
                 origin: [x, y, 0.0],
                 wet: false,
+                fixed: false,
             })
             .collect();
         let floor = talus_snapshot::WallState {

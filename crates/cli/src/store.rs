@@ -232,6 +232,7 @@ mod tests {
             mass: 2e-8,
             origin: [x, 0.1, 0.0],
             wet: id.is_multiple_of(2),
+            fixed: id == 0,
         };
         Snapshot {
             dim: 2,

@@ -259,6 +259,7 @@ fn arrays_larger_than_a_block_are_split_into_blocks_that_read_back_exactly() {
             mass: 1e-8,
             origin: [0.0; 3],
             wet: false,
+            fixed: false,
         })
         .collect::<Vec<_>>();
     let snapshot = talus_snapshot::Snapshot {

@@ -26,6 +26,10 @@ pub struct GrainState {
     pub origin: [f64; 3],
     /// Whether it is wet.
     pub wet: bool,
+    /// Whether it is fixed or kinematic: part of the scene (a rough floor, a glued layer), not
+    /// of the pile, for the measurements.
+    #[serde(default)]
+    pub fixed: bool,
 }
 
 /// A wall, as lines to draw.

@@ -13,7 +13,7 @@ use crate::materials::{MaterialId, MaterialTable};
 use crate::math::{ANG_ZERO, AngVector, DIM, IDENTITY, UP, Vector, ang_norm2, height, parry, pose};
 use crate::measure::MeasureParams;
 use crate::params::{Domain, MassModel, Params, SettleParams, SolverParams};
-use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
+use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill, rough_layer};
 use crate::systems::{Motion, MotionPiece};
 use hecs::Entity;
 use serde::Deserialize;
@@ -191,6 +191,22 @@ pub struct WallSpec {
     /// The time (s) the wall is removed at (0: released at once, after the settling).
     #[serde(default)]
     pub remove_at: Option<f64>,
+    /// A layer of fixed grains on the top face of a `box` wall, of the wall's material: a
+    /// rough floor. Default: none.
+    #[serde(default)]
+    pub rough_floor: Option<RoughFloorSpec>,
+}
+
+/// A rough floor: one layer of fixed grains resting on a `box` wall's top face, their centres
+/// on a square lattice of spacing `2 radius[1]` across the whole face.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoughFloorSpec {
+    /// Radii are uniform in `[radius[0], radius[1]]` (m); of one radius, the grains touch.
+    pub radius: [f64; 2],
+    /// Seed of the radii. Default: the scenario's seed.
+    #[serde(default)]
+    pub seed: Option<u64>,
 }
 
 /// A piece of a wall's motion.
@@ -907,6 +923,9 @@ impl Scenario {
             return Err(self.error("grains", "no grains: add a `[[grains]]` set"));
         }
         let mut placed = Placed::default();
+        for (k, wall) in self.walls.iter().enumerate() {
+            self.spawn_rough_floor(&mut app, &mut placed, k, wall)?;
+        }
         // each wet grain with the gap within which it starts bridged, for `form_within`
         let mut bridged: Vec<(Entity, Vector, f64, f64)> = Vec::new();
         for (k, set) in self.grains.iter().enumerate() {
@@ -1161,6 +1180,62 @@ impl Scenario {
             app.world
                 .insert_one(entity, motion)
                 .expect("the wall was just spawned");
+        }
+        Ok(())
+    }
+
+    /// The fixed grains of wall `k`'s `rough_floor`, if it has one, checked against the walls
+    /// and added to `placed`.
+    fn spawn_rough_floor(
+        &self,
+        app: &mut App,
+        placed: &mut Placed,
+        k: usize,
+        wall: &WallSpec,
+    ) -> Result<(), ScenarioError> {
+        let Some(rough) = &wall.rough_floor else {
+            return Ok(());
+        };
+        let key = format!("wall[{k}].rough_floor");
+        let ShapeSpec::Box(BoxShape {
+            center,
+            half_extents,
+        }) = &wall.shape
+        else {
+            return Err(self.error(key, "a rough floor lines the top face of a `box` wall"));
+        };
+        self.radius_range(&key, &rough.radius)?;
+        let [r_min, r_max] = rough.radius;
+        let (mut min, max) = (*center - *half_extents, *center + *half_extents);
+        min[DIM - 1] = max[DIM - 1];
+        // counted before they are laid out, as a lattice fill's
+        let count = (0..DIM - 1).fold(1.0, |n, d| n * ((max[d] - min[d]) / (2.0 * r_max)).floor());
+        if count > MAX_GRAINS as f64 {
+            return Err(self.error(
+                format!("{key}.radius"),
+                format!("more than {MAX_GRAINS} grains ({MAX_GRAINS_WHY})"),
+            ));
+        }
+        let seed = rough.seed.unwrap_or(self.seed);
+        let material = self.material(
+            &format!("wall[{k}].material"),
+            &app.resources.materials,
+            &wall.material,
+        )?;
+        let layer = rough_layer(min, max, r_min, r_max, seed);
+        if layer.is_empty() {
+            return Err(self.error(format!("{key}.radius"), "the face is narrower than a grain"));
+        }
+        for (g, (position, radius)) in layer.into_iter().enumerate() {
+            self.check_walls(app, &key, position, radius)?;
+            placed.add(position, radius, format!("{key}'s grain {g}"));
+            let grain = app.spawn_grain(GrainSpec {
+                position,
+                radius,
+                material,
+                velocity: Vector::ZERO,
+            });
+            app.world.insert_one(grain, Fixed).expect("a live grain");
         }
         Ok(())
     }

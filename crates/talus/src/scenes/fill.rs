@@ -117,6 +117,35 @@ pub fn lattice_fill(region: Region, radius: f64, spacing: f64) -> Vec<(Vector, f
         .collect()
 }
 
+/// A rough floor on the face of height `min`'s last coordinate between `min` and `max` (in the
+/// other coordinates): one layer of grains resting on it, their radii uniform in
+/// `[r_min, r_max]` (reproducibly from `seed`), their centres on a square lattice of spacing
+/// `2 r_max` (grains of one radius touch).
+pub fn rough_layer(
+    min: Vector,
+    max: Vector,
+    r_min: f64,
+    r_max: f64,
+    seed: u64,
+) -> Vec<(Vector, f64)> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let top = min[DIM - 1];
+    let mut layer_top = max;
+    layer_top[DIM - 1] = top + 2.0 * r_max;
+    let region = Region {
+        min,
+        max: layer_top,
+    };
+    lattice_fill(region, r_max, 2.0 * r_max)
+        .into_iter()
+        .map(|(mut x, _)| {
+            let r = rng.random_range(r_min..=r_max);
+            x[DIM - 1] = top + r;
+            (x, r)
+        })
+        .collect()
+}
+
 fn cell_of(x: Vector, cell: f64) -> [i64; DIM] {
     std::array::from_fn(|d| (x[d] / cell).floor() as i64)
 }

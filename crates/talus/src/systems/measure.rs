@@ -1,9 +1,10 @@
 //! `measure`: the observables of the pile (`model.md` section 7).
 
-use crate::components::{AngularVelocity, Bridge, Grain, Position, Velocity};
+use crate::components::{AngularVelocity, Bridge, Fixed, Grain, Position, Velocity};
 use crate::math::{Vector, ang_norm2};
-use crate::measure::{ContactSample, Observables, WALL, bridge_sample, force_threshold, observe};
+use crate::measure::{ContactSample, Observables, WALL};
 use crate::resources::Resources;
+use crate::snapshot::{MeasureInput, MeasuredGrain};
 use hecs::World;
 
 /// Records the grains' kinetic energy (translation and rotation) every step, and every
@@ -26,61 +27,51 @@ pub fn measure(world: &mut World, res: &mut Resources) {
     }
 }
 
-/// The observables of the grains gathered by this step's broad phase.
+/// The observables of the grains gathered by this step's broad phase, the fixed ones left out
+/// as part of the scene.
 pub fn observables(world: &World, res: &Resources) -> Observables {
     let bodies = &res.bodies;
     let grains = bodies.grains;
-    let positions: Vec<Vector> = bodies.entity[..grains]
+    let measured = bodies.entity[..grains]
         .iter()
-        .map(|&e| world.get::<&Position>(e).map_or(Vector::NAN, |x| x.0))
-        .collect();
-    let radii = &bodies.radius[..grains];
-    let contacts: Vec<ContactSample> = res
-        .contacts
-        .iter()
-        .map(|c| {
-            let (i, j) = if (c.i as usize) < grains {
-                (c.i, c.j)
-            } else {
-                (c.j, WALL)
-            };
-            ContactSample {
-                i,
-                j,
-                normal: c.n,
-                normal_force: c.impulse.r_n / res.params.dt,
+        .zip(&bodies.radius)
+        .map(|(&e, &radius)| {
+            MeasuredGrain {
+                position: world.get::<&Position>(e).map_or(Vector::NAN, |x| x.0),
+                radius,
+                // the grains' own masses, as a snapshot stores them, so that its measurement is
+                // the same (the solver's arrays hold a fixed grain's mass as infinite)
+                mass: world.get::<&Grain>(e).map_or(f64::NAN, |g| g.mass),
+                fixed: world.satisfies::<&Fixed>(e),
             }
-        })
-        .collect();
+        });
+    let contacts = res.contacts.iter().map(|c| {
+        let (i, j) = if (c.i as usize) < grains {
+            (c.i, c.j)
+        } else {
+            (c.j, WALL)
+        };
+        ContactSample {
+            i,
+            j,
+            normal: c.n,
+            normal_force: c.impulse.r_n / res.params.dt,
+        }
+    });
     let index = |id: u32| {
         bodies.id[..grains]
             .binary_search(&id)
             .ok()
             .map(|k| k as u32)
     };
-    let mut bridges: Vec<(u32, u32, Vector)> = world
+    let mut bridges: Vec<[u32; 2]> = world
         .query::<&Bridge>()
         .iter()
-        .filter_map(|b| {
-            let (i, j) = (index(b.ids[0].0)?, index(b.ids[1].0)?);
-            Some(bridge_sample(&positions, i, j))
-        })
+        .filter_map(|b| Some([index(b.ids[0].0)?, index(b.ids[1].0)?]))
         .collect();
     // in id order, as a snapshot lists them: sums over bridges must not depend on the order
     // in which the world happens to hold them (a resumed run holds them in another)
-    bridges.sort_unstable_by_key(|b| (b.0, b.1));
-    // The grains' own masses, as a snapshot stores them, so that its measurement is the same.
-    let masses = bodies.entity[..grains]
-        .iter()
-        .map(|&e| world.get::<&Grain>(e).map_or(f64::NAN, |g| g.mass));
-    let threshold = force_threshold(masses, res.params.gravity.length());
-    observe(
-        &positions,
-        radii,
-        &contacts,
-        &bridges,
-        threshold,
-        2.0 * bodies.max_radius(),
-        &res.params.measure,
-    )
+    bridges.sort_unstable();
+    let gravity = res.params.gravity.length();
+    MeasureInput::of(measured, contacts, bridges, gravity).observe(&res.params.measure)
 }
