@@ -2,7 +2,8 @@
 //! start to the fixed wet grain above it, 0.1 mm away (within the bridge's rupture distance).
 //! The bridge pulls it up against its weight into contact, where it hangs at rest, the pair's
 //! normal impulse (contact and cohesion together) holding its weight: `r_n = -m g dt`.
-//! Without `form_within` no bridge forms at a gap, and the bead falls.
+//! A `[[bridges]]` entry between the two grains does the same. Without either no bridge forms
+//! at a gap, and the bead falls.
 mod common;
 
 in_both_dims! {
@@ -69,7 +70,12 @@ fill = {{ kind = "list", grains = [{{ position = {below}, radius = {R} }}] }}
 
     #[test]
     fn a_bead_bridged_at_a_gap_is_pulled_up_and_hangs() {
-        let mut app = scenario("form_within = 1.5e-4");
+        for bridged in ["form_within = 1.5e-4", "[[bridges]]\nbetween = [[1, 0], [0, 0]]"] {
+            hangs(scenario(bridged));
+        }
+    }
+
+    fn hangs(mut app: talus::App) {
         assert_eq!(app.world.query::<&talus::Bridge>().iter().count(), 1);
         let hanging = bead_after(&mut app, 500);
         // in contact, 2R under the fixed grain's centre

@@ -455,6 +455,37 @@ fn a_rough_floor_is_refused_off_a_box_or_under_a_grain() {
 }
 
 #[test]
+fn a_bridge_between_grains_that_are_not_there_not_wet_or_too_far_is_refused() {
+    let one =
+        r#"fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }] }"#;
+    let two = r#"fill = { kind = "list", grains = [{ position = [0.0, 0.001], radius = 0.0003 }, { position = [0.003, 0.001], radius = 0.0003 }] }"#;
+    let with = |wet: bool, between: &str| {
+        let set = if wet {
+            format!("wet = true\n{two}")
+        } else {
+            two.to_string()
+        };
+        format!("{set}\n\n[[bridges]]\nbetween = {between}")
+    };
+    let cases = [
+        (with(true, "[[1, 0], [0, 0]]"), "no grain set 1"),
+        (with(true, "[[0, 0], [0, 2]]"), "no grain 2"),
+        (with(true, "[[0, 1], [0, 1]]"), "not a grain to itself"),
+        (with(false, "[[0, 0], [0, 1]]"), "only wet grains"),
+        // 2.4 mm apart: far beyond the rupture distance
+        (
+            with(true, "[[0, 0], [0, 1]]"),
+            "beyond the rupture distance of its bridge, ",
+        ),
+    ];
+    for (to, message) in cases {
+        let error = error_of(one, &to);
+        assert_names(&error, "bridges[0].between");
+        assert!(error.contains(message), "{message:?} not in {error}");
+    }
+}
+
+#[test]
 fn form_within_is_refused_on_dry_grains_and_when_negative() {
     let dry = "material = \"sand\"\nform_within = 1e-5\nfill";
     assert_names(

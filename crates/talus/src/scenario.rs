@@ -88,6 +88,9 @@ pub struct Scenario {
     /// The grain sets.
     #[serde(default)]
     pub grains: Vec<GrainSet>,
+    /// Capillary bridges at the start between given wet grains. Default: none.
+    #[serde(default)]
+    pub bridges: Vec<BridgeSpec>,
     /// Expected final values, checked by `talus check`; a run ignores them.
     #[serde(default)]
     pub expect: Expectations,
@@ -334,6 +337,15 @@ impl<'de> Deserialize<'de> for ShapeSpec {
             },
         )
     }
+}
+
+/// A capillary bridge at the start between two wet grains.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BridgeSpec {
+    /// The two grains, each as `[set, index]`: the index of its `[[grains]]` set in the file
+    /// and its index in that set's fill (a list's order).
+    pub between: [[usize; 2]; 2],
 }
 
 /// A set of grains.
@@ -926,8 +938,8 @@ impl Scenario {
         for (k, wall) in self.walls.iter().enumerate() {
             self.spawn_rough_floor(&mut app, &mut placed, k, wall)?;
         }
-        // each wet grain with the gap within which it starts bridged, for `form_within`
-        let mut bridged: Vec<(Entity, Vector, f64, f64)> = Vec::new();
+        let mut wet: Vec<WetGrain> = Vec::new();
+        let mut set_sizes = Vec::with_capacity(self.grains.len());
         for (k, set) in self.grains.iter().enumerate() {
             if let Some(gap) = set.form_within {
                 self.non_negative(&format!("grains[{k}].form_within"), gap)?;
@@ -1042,61 +1054,131 @@ impl Scenario {
                     .insert_one(grain, AngularVelocity(spin))
                     .expect("a live grain");
                 if set.wet {
-                    bridged.push((grain, position, radius, set.form_within.unwrap_or(0.0)));
+                    wet.push(WetGrain {
+                        entity: grain,
+                        position,
+                        radius,
+                        form_within: set.form_within.unwrap_or(0.0),
+                        at: [k, g],
+                    });
                 }
             }
+            set_sizes.push(grains.len());
         }
-        self.initial_bridges(&mut app, &bridged)?;
+        self.initial_bridges(&mut app, &wet, &set_sizes)?;
         Ok(app)
     }
 
-    /// Bridges the pairs of `wet` grains (entity, centre, radius, `form_within` of its set)
-    /// whose gap is at most the larger of their sets' `form_within`, above 0, sharing the
-    /// liquid as bridges formed at the start of the run would.
+    /// The index in `wet` of the grain `at = [set, index]` of `[[bridges]]` entry `b`.
+    fn bridge_end(
+        &self,
+        b: usize,
+        at: [usize; 2],
+        wet: &[WetGrain],
+        set_sizes: &[usize],
+    ) -> Result<u32, ScenarioError> {
+        let key = format!("bridges[{b}].between");
+        let [k, g] = at;
+        let Some(&size) = set_sizes.get(k) else {
+            let sets = set_sizes.len();
+            return Err(self.error(key, format!("no grain set {k}: the file has {sets}")));
+        };
+        if g >= size {
+            return Err(self.error(key, format!("grains[{k}] has {size} grains, no grain {g}")));
+        }
+        // the wet grains are in file order
+        let found = wet.binary_search_by_key(&at, |w| w.at).map_err(|_| {
+            self.error(
+                key,
+                format!("grains[{k}].wet is false: only wet grains form bridges"),
+            )
+        })?;
+        Ok(found as u32)
+    }
+
+    /// Bridges the pairs of `wet` grains whose gap is at most the larger of their sets'
+    /// `form_within`, above 0, and the pairs of `[[bridges]]`, sharing the liquid as bridges
+    /// formed at the start of the run would.
     fn initial_bridges(
         &self,
         app: &mut App,
-        wet: &[(Entity, Vector, f64, f64)],
+        wet: &[WetGrain],
+        set_sizes: &[usize],
     ) -> Result<(), ScenarioError> {
-        let reach = wet.iter().map(|w| w.3).fold(0.0, f64::max);
-        if reach == 0.0 {
+        let reach = wet.iter().map(|w| w.form_within).fold(0.0, f64::max);
+        let mut pairs = Vec::new();
+        if reach > 0.0 {
+            let positions: Vec<Vector> = wet.iter().map(|w| w.position).collect();
+            let r_max = wet.iter().map(|w| w.radius).fold(0.0, f64::max);
+            let mut grid = CellGrid::default();
+            grid.build(&positions, 2.0 * r_max + reach);
+            pairs = grid.pairs(&positions, |a, b| {
+                let (a, b) = (&wet[a as usize], &wet[b as usize]);
+                a.gap(b) <= a.form_within.max(b.form_within)
+            });
+        }
+        // each pair of `[[bridges]]`, with its entry
+        let mut listed = rustc_hash::FxHashMap::default();
+        for (b, bridge) in self.bridges.iter().enumerate() {
+            let [i, j] = bridge
+                .between
+                .map(|at| self.bridge_end(b, at, wet, set_sizes));
+            let (i, j) = (i?, j?);
+            if i == j {
+                return Err(self.error(
+                    format!("bridges[{b}].between"),
+                    "a bridge joins two grains, not a grain to itself",
+                ));
+            }
+            let pair = [i.min(j), i.max(j)];
+            listed.entry(pair).or_insert(b);
+            pairs.push(pair);
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        if pairs.is_empty() {
             return Ok(());
         }
-        let positions: Vec<Vector> = wet.iter().map(|w| w.1).collect();
-        let r_max = wet.iter().map(|w| w.2).fold(0.0, f64::max);
-        let mut grid = CellGrid::default();
-        grid.build(&positions, 2.0 * r_max + reach);
-        let pairs = grid.pairs(&positions, |a, b| {
-            let (a, b) = (&wet[a as usize], &wet[b as usize]);
-            a.1.distance(b.1) - a.2 - b.2 <= a.3.max(b.3)
-        });
         let law = &app.resources.params.capillary;
         let wet_mass: f64 = wet
             .iter()
-            .map(|w| app.world.get::<&Grain>(w.0).expect("a live grain").mass)
+            .map(|w| {
+                app.world
+                    .get::<&Grain>(w.entity)
+                    .expect("a live grain")
+                    .mass
+            })
             .sum();
         let volume = law.bond_volume(wet_mass, pairs.len());
         let d_rupture = law.rupture_distance(volume);
         let id = |e: Entity| *app.world.get::<&BodyId>(e).expect("a live grain");
         let mut bridges = Vec::with_capacity(pairs.len());
-        for [a, b] in pairs {
-            let (a, b) = (&wet[a as usize], &wet[b as usize]);
-            let gap = a.1.distance(b.1) - a.2 - b.2;
+        for pair in pairs {
+            let (a, b) = (&wet[pair[0] as usize], &wet[pair[1] as usize]);
+            let gap = a.gap(b);
             if gap > d_rupture {
-                let k = self
-                    .grains
-                    .iter()
-                    .position(|s| s.form_within == Some(a.3.max(b.3)));
+                let key = match listed.get(&pair) {
+                    Some(b) => format!("bridges[{b}].between"),
+                    None => {
+                        let k = if a.form_within >= b.form_within {
+                            a.at[0]
+                        } else {
+                            b.at[0]
+                        };
+                        format!("grains[{k}].form_within")
+                    }
+                };
                 return Err(self.error(
-                    format!("grains[{}].form_within", k.unwrap_or(0)),
+                    key,
                     format!(
-                        "a pair {gap:e} m apart is beyond the rupture distance of its bridge,                          {d_rupture:e} m: it would break at once"
+                        "a pair {gap:e} m apart is beyond the rupture distance of its bridge, \
+                         {d_rupture:e} m: it would break at once"
                     ),
                 ));
             }
-            let (ends, ids) = match (id(a.0), id(b.0)) {
-                (i, j) if i.0 < j.0 => ([a.0, b.0], [i, j]),
-                (i, j) => ([b.0, a.0], [j, i]),
+            let (ends, ids) = match (id(a.entity), id(b.entity)) {
+                (i, j) if i.0 < j.0 => ([a.entity, b.entity], [i, j]),
+                (i, j) => ([b.entity, a.entity], [j, i]),
             };
             bridges.push(Bridge {
                 a: ends[0],
@@ -1669,6 +1751,24 @@ fn did_you_mean(message: &str) -> Option<&str> {
         .filter(|&(d, _)| d <= 2)
         .min()
         .map(|(_, known)| known)
+}
+
+/// A wet grain of the file, for the bridges at the start.
+struct WetGrain {
+    entity: Entity,
+    position: Vector,
+    radius: f64,
+    /// Its set's `form_within` (0 without).
+    form_within: f64,
+    /// `[set, index]`: its place in the file.
+    at: [usize; 2],
+}
+
+impl WetGrain {
+    /// The gap between the two grains (m).
+    fn gap(&self, other: &WetGrain) -> f64 {
+        self.position.distance(other.position) - self.radius - other.radius
+    }
 }
 
 /// The grains placed so far, in a hash grid of cells as wide as the largest grain's diameter,
