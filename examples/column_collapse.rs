@@ -2,14 +2,16 @@
 //! column's aspect ratio.
 //!
 //! For each aspect ratio `a = H0 / L0` a column of 500 grains (radii 0.4–0.6 mm, friction
-//! 0.5) of half-width `L0` is deposited between two walls on a rough floor (a row of fixed
-//! discs, as the glued grains of Staron & Hinch's base: discs without rolling resistance
-//! would roll on a flat floor for ever) and settled; at t = 0 both walls are despawned and the
-//! column spreads both ways. Once the pile has come to rest (its feet and height unchanged
-//! over 0.06 s) the standard `measure` system's observables give its feet (the outermost
-//! centres of the grains in force-carrying contact, detached rolling grains left out) and its
-//! height on the axis; the initial column is measured the same way just before release. The
-//! runout is the mean of both feet's advance, `L_f - L_0`.
+//! 0.5) of half-width `L0` is deposited between two walls on a rough floor and settled; at
+//! t = 0 both walls are removed and the column spreads both ways. The scene is a scenario
+//! file written for each column, with the format's features: the floor's `rough_floor` (a
+//! row of fixed discs, as the glued grains of Staron & Hinch's base: discs without rolling
+//! resistance would roll on a flat floor for ever), the deposit `within` the walls named
+//! `sides`, and the sides' `remove_at = 0.0`, the release at once after the settling. Once
+//! the pile has come to rest (its feet and height unchanged over 0.06 s) the standard
+//! `measure` system's observables give its feet (the outer edges of the pile's free surface)
+//! and its height on the axis; the initial column is measured the same way just before
+//! release. The runout is the mean of both feet's advance, `L_f - L_0`.
 //!
 //! The example shows the normalised runout `(L_f - L_0) / L_0` growing with `a`, and the top
 //! of a squat column (`a` = 0.5) left in place while a tall one ends at a fraction of its
@@ -22,13 +24,13 @@
 
 mod common;
 
+use std::path::Path;
 use std::time::Instant;
 
-use common::{R_MAX, R_MIN, SETTLE, Table};
-use talus2d::math::{IDENTITY, UP, parry::shape::SharedShape, pose};
+use common::{MU, R_MAX, R_MIN, Table};
+use talus2d::App;
 use talus2d::measure::Observables;
-use talus2d::scenes::{Enclosure, deposit};
-use talus2d::{App, Domain, GrainSpec, Vector, WallShape};
+use talus2d::scenario::Scenario;
 
 /// Grains per column.
 const GRAINS: usize = 500;
@@ -53,58 +55,73 @@ fn half_width(aspect: f64) -> f64 {
     (area / (2.0 * aspect)).sqrt()
 }
 
-/// A rough floor of fixed discs of radius `R_MIN` touching in a row, their tops at height 0:
-/// discs without rolling resistance would roll on a flat floor for ever, a bumpy one stops
-/// them (as the glued grains of Staron & Hinch's base). One wall, a compound of discs.
-fn rough_floor() -> WallShape {
-    let count = (FLOOR_HALF_LENGTH / R_MIN).ceil() as i64;
-    let bumps = (-count..=count)
-        .map(|k| {
-            let centre = Vector::new(2.0 * R_MIN * k as f64, -R_MIN);
-            (pose(centre, IDENTITY), SharedShape::ball(R_MIN))
-        })
-        .collect();
-    WallShape::Shape(SharedShape::compound(bumps))
+/// The scenario of the column of half-width `l0` and aspect ratio `aspect`: the floor's box
+/// sits one rough grain's diameter below 0, so that the rough grains' tops and the column's
+/// base are at height 0; the sides are twice as tall as the column.
+fn scenario(l0: f64, aspect: f64) -> String {
+    let (floor, sides) = (FLOOR_HALF_LENGTH, 2.0 * aspect * l0);
+    format!(
+        r#"
+dim = 2
+seed = 11
+duration = {MAX_TIME}
+dt = 1e-4
+output_interval = {CHECK_EVERY}
+gravity = [0.0, -9.81]
+default_friction = {MU}
+
+[solver]
+displacement_tol = 3e-8   # m, the presets' (well below R_MIN)
+max_push_speed = 1e-3     # m/s
+
+[settle]
+speed = 1e-3              # m/s, root mean square
+max_time = 1.0            # s
+
+[measure]
+interval = {CHECK_EVERY}
+axis_half_width = {axis}  # the top grain is looked for within two diameters of the axis
+
+[domain]                  # grains that roll off the end of the floor are removed
+min = [-{floor}, -0.01]
+max = [{floor}, 1.0]
+
+[[material]]
+name = "sand"
+density = 2650.0
+
+[[material]]
+name = "wall"
+density = 2650.0
+
+[[wall]]
+material = "wall"
+shape = {{ kind = "box", center = [0.0, {floor_y}], half_extents = [{floor}, 0.005] }}
+rough_floor = {{ radius = [{R_MIN}, {R_MIN}] }}
+
+[[wall]]                  # the column's sides, removed at once after the settling
+material = "wall"
+name = "sides"
+shape = {{ kind = "cylinder", center = [0.0, {centre}], radius = {l0}, height = {sides} }}
+remove_at = 0.0
+
+[[grains]]
+material = "sand"
+fill = {{ kind = "deposit", within = "sides", count = {GRAINS}, radius = [{R_MIN}, {R_MAX}] }}
+"#,
+        axis = 2.0 * R_MAX,
+        floor_y = -2.0 * R_MIN - 0.005,
+        centre = 0.5 * sides,
+    )
 }
 
-/// A settled column of half-width `l0` on the floor between two walls; returns the app and
-/// the walls to remove at release.
-fn column(l0: f64) -> Result<(App, talus2d::hecs::Entity), Box<dyn std::error::Error>> {
-    let (materials, sand, wall) = common::materials();
-    let mut params = common::params(1e-4);
-    // the top grain is looked for within two diameters of the axis
-    params.measure.axis_half_width = 2.0 * R_MAX;
-    params.measure.interval = CHECK_EVERY;
-    // grains that roll off the end of the floor are removed
-    params.domain = Some(Domain {
-        min: Vector::new(-FLOOR_HALF_LENGTH, -0.01),
-        max: Vector::new(FLOOR_HALF_LENGTH, 1.0),
-    });
-    let mut app = App::new(params, materials);
-    app.spawn_wall(rough_floor(), wall, Vector::ZERO, IDENTITY);
-    let enclosure = Enclosure {
-        base: Vector::ZERO,
-        width: 2.0 * l0,
-    };
-    let grains = deposit(enclosure, GRAINS, R_MIN, R_MAX, 11)
-        .ok_or("the column is narrower than a grain")?;
-    let top = grains.iter().map(|(x, r)| x.y + r).fold(0.0, f64::max);
-    // in 2D the enclosure is the pair of walls x = -l0 and x = l0
-    let sides = WallShape::Enclosure {
-        radius: l0,
-        half_height: top,
-    };
-    let sides = app.spawn_wall(sides, wall, top * UP, IDENTITY);
-    for (position, radius) in grains {
-        app.spawn_grain(GrainSpec {
-            position,
-            radius,
-            material: sand,
-            velocity: Vector::ZERO,
-        });
-    }
-    app.settle(&SETTLE, |_| {})?;
-    Ok((app, sides))
+/// The settled column of half-width `l0` and aspect ratio `aspect`, walls still in place.
+fn column(l0: f64, aspect: f64) -> Result<App, Box<dyn std::error::Error>> {
+    let scenario = Scenario::parse(&scenario(l0, aspect), Path::new("column.toml"))?;
+    let mut app = scenario.build()?;
+    let settle = scenario.settle.as_ref().ok_or("the scenario settles")?;
+    app.settle(settle, |_| {})?;
+    Ok(app)
 }
 
 /// Half the distance between the feet (m): the mean extent of the pile from the axis.
@@ -148,11 +165,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ]);
     for aspect in ASPECTS {
         let clock = Instant::now();
-        let (mut app, sides) = column(half_width(aspect))?;
-        // the column as the measure system sees it, walls still in place
+        let l0 = half_width(aspect);
+        let mut app = column(l0, aspect)?;
+        // the column as the measure system sees it, walls still in place: the first step
+        // removes them (`remove_at = 0.0`)
         let before = talus2d::systems::observables(&app.world, &app.resources);
-        // the sudden release: the walls go at once, before the first step
-        app.world.despawn(sides)?;
         let (rest_time, at_rest) = run_to_rest(&mut app);
         if !at_rest {
             eprintln!("a = {aspect}: the pile still moves after {rest_time} s, measured as it is");

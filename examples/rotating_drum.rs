@@ -22,14 +22,40 @@ mod common;
 
 use std::time::Instant;
 
-use common::{R_MAX, R_MIN, SETTLE, Table};
+use common::{MU, R_MAX, R_MIN, Table};
 use talus2d::checkpoint::{Checkpoint, RunTotals};
 use talus2d::hecs::{Entity, World};
 use talus2d::math::{IDENTITY, parry::shape::SharedShape};
 use talus2d::scenes::{FillError, Region, random_fill};
 use talus2d::{
-    AngularVelocity, App, Grain, GrainSpec, MaterialId, Position, Resources, ScheduleError, Vector,
-    WallShape,
+    AngularVelocity, App, Grain, GrainSpec, MaterialId, MaterialTable, Params, Position, Resources,
+    ScheduleError, SettleParams, Vector, WallShape,
+};
+
+/// The presets' fast solver settings at time step `dt` (s): MigFlow's displacement stopping
+/// rule at 3e-8 m (well below `R_MIN`) and overlap pushed out at up to 1 mm/s.
+fn params(dt: f64) -> Params {
+    let mut params = Params {
+        dt,
+        ..Params::default()
+    };
+    params.solver.displacement_tol = Some(3e-8);
+    params.solver.max_push_speed = 1e-3;
+    params
+}
+
+/// Sand (quartz density) and a wall material, with [`MU`] between every pair.
+fn materials() -> (MaterialTable, MaterialId, MaterialId) {
+    let mut materials = MaterialTable::default();
+    let sand = materials.add("sand", 2650.0, MU);
+    let wall = materials.add("wall", 2650.0, MU);
+    (materials, sand, wall)
+}
+
+/// Settling before the experiment: at rest below 1 mm/s (root mean square), within 1 s.
+const SETTLE: SettleParams = SettleParams {
+    speed: 1e-3,
+    max_time: 1.0,
 };
 
 /// Inner radius of the drum (m).
@@ -83,9 +109,9 @@ fn circle(radius: f64, segments: usize) -> WallShape {
 /// The empty drum about the origin, spun at `omega` (rad/s) by the `drum_rotation` system;
 /// returns it with the grains' material.
 fn drum(omega: f64) -> Result<(App, MaterialId), ScheduleError> {
-    let (mut materials, sand, wall) = common::materials();
+    let (mut materials, sand, wall) = materials();
     materials.set_friction(sand, wall, MU_WALL);
-    let mut app = App::new(common::params(1e-4), materials);
+    let mut app = App::new(params(1e-4), materials);
     let drum = app.spawn_wall(circle(DRUM_RADIUS, SEGMENTS), wall, Vector::ZERO, IDENTITY);
     app.schedule
         .insert_after("wall_lift", "drum_rotation", drum_rotation(drum, omega))?;

@@ -1,10 +1,8 @@
-//! What the examples share: the grains, the fast solver settings, the output folder, a table
-//! printed and written as CSV, and line plots.
+//! What the examples share: the grains, the output folder, a table printed and written as
+//! CSV, and line plots.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-use talus2d::{MaterialId, MaterialTable, Params, SettleParams};
 
 /// Smallest grain radius (m): millimetre beads, so that a few hundred grains make a flow.
 pub const R_MIN: f64 = 0.4e-3;
@@ -12,32 +10,6 @@ pub const R_MIN: f64 = 0.4e-3;
 pub const R_MAX: f64 = 0.6e-3;
 /// Friction between grains (Coulomb coefficient).
 pub const MU: f64 = 0.5;
-
-/// The presets' fast solver settings at time step `dt` (s): MigFlow's displacement stopping
-/// rule at 3e-8 m (well below `R_MIN`) and overlap pushed out at up to 1 mm/s.
-pub fn params(dt: f64) -> Params {
-    let mut params = Params {
-        dt,
-        ..Params::default()
-    };
-    params.solver.displacement_tol = Some(3e-8);
-    params.solver.max_push_speed = 1e-3;
-    params
-}
-
-/// Sand (quartz density) and a wall material, with [`MU`] between every pair.
-pub fn materials() -> (MaterialTable, MaterialId, MaterialId) {
-    let mut materials = MaterialTable::default();
-    let sand = materials.add("sand", 2650.0, MU);
-    let wall = materials.add("wall", 2650.0, MU);
-    (materials, sand, wall)
-}
-
-/// Settling before the experiment: at rest below 1 mm/s (root mean square), within 1 s.
-pub const SETTLE: SettleParams = SettleParams {
-    speed: 1e-3,
-    max_time: 1.0,
-};
 
 /// `runs/examples/<name>/` under the repository root, created if missing.
 pub fn out_dir(name: &str) -> std::io::Result<PathBuf> {
