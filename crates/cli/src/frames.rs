@@ -194,13 +194,13 @@ impl Framing {
         let up = if first.dim == 3 { 2 } else { 1 };
         let horizontal: &[usize] = if first.dim == 3 { &[0, 1] } else { &[0] };
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for g in &first.grains {
+        for g in free(first) {
             for k in 0..3 {
                 lo[k] = lo[k].min(g.position[k] - g.radius);
                 hi[k] = hi[k].max(g.position[k] + g.radius);
             }
         }
-        if first.grains.is_empty() {
+        if free(first).next().is_none() {
             (lo, hi) = ([-0.01; 3], [0.01; 3]);
             lo[up] = 0.0;
         }
@@ -305,8 +305,7 @@ impl Framing {
         if first.dim == 3 {
             wall_color[3] = 0.5;
         }
-        let radius =
-            first.grains.iter().map(|g| g.radius).sum::<f64>() / first.grains.len().max(1) as f64;
+        let radius = free(first).map(|g| g.radius).sum::<f64>() / free(first).count().max(1) as f64;
         let scale_bar = scale_bar(w * px / 6.0);
         let floor = matches!(camera, Camera::Perspective { .. }).then(|| Floor {
             centre: [centre[0], centre[1], base],
@@ -342,17 +341,17 @@ impl Framing {
         above: f64,
     ) -> Option<(Framing, (u32, u32))> {
         let width = size.0;
-        if self.up != 1 || panels.iter().all(|s| s.grains.is_empty()) {
+        if self.up != 1 || panels.iter().all(|s| free(s).next().is_none()) {
             return None;
         }
         let (mut left, mut right, mut top) = (f64::INFINITY, f64::NEG_INFINITY, self.bottom);
-        for snapshot in panels.iter().filter(|s| !s.grains.is_empty()) {
-            let mut xs: Vec<f64> = snapshot.grains.iter().map(|g| g.position[0]).collect();
+        for snapshot in panels.iter().filter(|s| free(s).next().is_some()) {
+            let mut xs: Vec<f64> = free(snapshot).map(|g| g.position[0]).collect();
             xs.sort_by(f64::total_cmp);
             let trim = xs.len() / 50;
             left = left.min(xs[trim] - self.radius);
             right = right.max(xs[xs.len() - 1 - trim] + self.radius);
-            let tops = snapshot.grains.iter().map(|g| g.position[1] + g.radius);
+            let tops = free(snapshot).map(|g| g.position[1] + g.radius);
             top = tops.fold(top, f64::max);
         }
         let half_width = 0.6 * (right - left);
@@ -419,7 +418,8 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
         .map(|(g, color)| Grain {
             center: to_f32(g.position),
             radius: (shrink * g.radius) as f32,
-            color,
+            // fixed grains are part of the scene: drawn as the walls' bands are
+            color: if g.fixed { BAND_COLOR } else { color },
         })
         .collect();
     // In 2D a wall that closes a loop (the floor slab) is a filled band, not its outline.
@@ -613,13 +613,19 @@ fn force_width(force: f64, scale: f64, radius: f64) -> f32 {
     (0.5 * radius * (force / scale).min(4.0)) as f32
 }
 
+/// The grains of `snapshot` that are not fixed: the pile, which the view frames (fixed grains
+/// are the scene's, as walls are).
+fn free(snapshot: &Snapshot) -> impl Iterator<Item = &GrainState> {
+    snapshot.grains.iter().filter(|g| !g.fixed)
+}
+
 /// The force scale of a run whose first snapshot is `first`: its mean contact force, or,
 /// with no contacts yet, the mean grain weight.
 fn force_scale(first: &Snapshot) -> f64 {
     let contacts = &first.contacts;
     if contacts.is_empty() {
-        let mass = first.grains.iter().map(|g| g.mass).sum::<f64>();
-        G * mass / first.grains.len().max(1) as f64
+        let mass = free(first).map(|g| g.mass).sum::<f64>();
+        G * mass / free(first).count().max(1) as f64
     } else {
         contacts.iter().map(|c| c.normal_force).sum::<f64>() / contacts.len() as f64
     }
