@@ -11,6 +11,7 @@
 //!
 //! The published law has `e = -1/2`; the paper prints `e = +1/2`. They agree for equal radii.
 
+use crate::params::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// Density of water (kg/m^3), to turn a water content (a mass ratio) into a volume.
@@ -65,6 +66,25 @@ impl Default for CapillaryParams {
 }
 
 impl CapillaryParams {
+    /// Checks the settings: a non-negative surface tension, a contact angle in [0, pi/2], a
+    /// finite decay exponent, a positive volume.
+    pub fn check(&self) -> Result<(), Invalid> {
+        Invalid::non_negative("surface_tension", self.surface_tension)?;
+        let angle = self.contact_angle;
+        Invalid::unless(
+            (0.0..=std::f64::consts::FRAC_PI_2).contains(&angle),
+            "contact_angle",
+            || format!("must be in [0, pi/2] rad, not {angle}"),
+        )?;
+        Invalid::unless(self.decay_exponent.is_finite(), "decay_exponent", || {
+            "must be finite".into()
+        })?;
+        match self.volume {
+            BridgeVolume::Absolute(v) => Invalid::positive("volume.absolute", v),
+            BridgeVolume::WaterContent(w) => Invalid::positive("volume.water_content", w),
+        }
+    }
+
     /// `F0 = 2 pi sqrt(R_i R_j) gamma cos(theta_c)` (N): the attraction of grains of radii
     /// `r_i`, `r_j` (m) in contact.
     pub fn max_force(&self, r_i: f64, r_j: f64) -> f64 {

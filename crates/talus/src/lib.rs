@@ -43,5 +43,5 @@ pub use geometry::WallShape;
 pub use hecs;
 pub use materials::{MaterialId, MaterialTable};
 pub use math::{AngVector, DIM, Rotation, Vector};
-pub use params::{Domain, MassModel, Params, SettleParams, SolverParams};
+pub use params::{Domain, Invalid, MassModel, Params, SettleParams, SolverParams};
 pub use resources::{Clock, Profile, Resources, StepStats};

@@ -1,9 +1,58 @@
 //! Simulation parameters: every field documents its meaning, unit and default.
 
 use crate::capillary::CapillaryParams;
-use crate::math::{UP, Vector};
+use crate::math::{DIM, UP, Vector};
 use crate::measure::MeasureParams;
 use serde::{Deserialize, Serialize};
+
+/// A setting out of its range: its key within its table and what is wrong.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{key}: {message}")]
+pub struct Invalid {
+    /// The key, within its table (`theta` of `[solver]`).
+    pub key: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl Invalid {
+    /// `Err` at `key` unless `ok`, with `message`.
+    pub(crate) fn unless(
+        ok: bool,
+        key: &str,
+        message: impl FnOnce() -> String,
+    ) -> Result<(), Invalid> {
+        if ok {
+            Ok(())
+        } else {
+            Err(Invalid {
+                key: key.into(),
+                message: message(),
+            })
+        }
+    }
+
+    /// `Err` at `key` unless `value` is positive and finite.
+    pub(crate) fn positive(key: &str, value: f64) -> Result<(), Invalid> {
+        let ok = value.is_finite() && value > 0.0;
+        Invalid::unless(ok, key, || {
+            format!("must be a positive number, not {value}")
+        })
+    }
+
+    /// `Err` at `key` unless `value` is non-negative and finite.
+    pub(crate) fn non_negative(key: &str, value: f64) -> Result<(), Invalid> {
+        let ok = value.is_finite() && value >= 0.0;
+        Invalid::unless(ok, key, || {
+            format!("must be a non-negative number, not {value}")
+        })
+    }
+
+    /// `Err` at `key` unless every component of `v` is finite.
+    pub(crate) fn finite(key: &str, v: Vector) -> Result<(), Invalid> {
+        Invalid::unless(v.is_finite(), key, || format!("must be finite, not {v}"))
+    }
+}
 
 /// How a grain's mass and rotational inertia follow from its radius and density.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -70,6 +119,30 @@ pub struct SolverParams {
 /// The default of [`SolverParams::overlap_tol`], in smallest grain radii.
 pub const OVERLAP_TOL_REL: f64 = 1e-3;
 
+impl SolverParams {
+    /// Checks the settings: `theta` in [0.5, 1], tolerances, speeds and travel positive, at
+    /// least one sweep.
+    pub fn check(&self) -> Result<(), Invalid> {
+        let theta = self.theta;
+        Invalid::unless((0.5..=1.0).contains(&theta), "theta", || {
+            format!("must be in [0.5, 1], not {theta}")
+        })?;
+        Invalid::positive("tol", self.tol)?;
+        if let Some(tol) = self.displacement_tol {
+            Invalid::positive("displacement_tol", tol)?;
+        }
+        if let Some(tol) = self.overlap_tol {
+            Invalid::positive("overlap_tol", tol)?;
+        }
+        Invalid::non_negative("alert_distance", self.alert_distance)?;
+        Invalid::positive("max_push_speed", self.max_push_speed)?;
+        Invalid::positive("max_step_travel", self.max_step_travel)?;
+        Invalid::unless(self.max_iter > 0, "max_iter", || {
+            "must be at least 1".into()
+        })
+    }
+}
+
 impl Default for SolverParams {
     fn default() -> Self {
         SolverParams {
@@ -99,6 +172,16 @@ pub struct Domain {
 }
 
 impl Domain {
+    /// Checks the corners: finite, `max` above `min` along every axis.
+    pub fn check(&self) -> Result<(), Invalid> {
+        Invalid::finite("min", self.min)?;
+        Invalid::finite("max", self.max)?;
+        let ordered = (0..DIM).all(|d| self.max[d] > self.min[d]);
+        Invalid::unless(ordered, "max", || {
+            "must be above `min` along every axis".into()
+        })
+    }
+
     /// Whether `x` is inside.
     pub fn contains(&self, x: Vector) -> bool {
         x.cmpge(self.min).all() && x.cmple(self.max).all()
@@ -114,6 +197,14 @@ pub struct SettleParams {
     pub speed: f64,
     /// Simulated time after which a deposit still moving is an error (s). Default 1 s.
     pub max_time: f64,
+}
+
+impl SettleParams {
+    /// Checks the settings: positive.
+    pub fn check(&self) -> Result<(), Invalid> {
+        Invalid::positive("speed", self.speed)?;
+        Invalid::positive("max_time", self.max_time)
+    }
 }
 
 impl Default for SettleParams {

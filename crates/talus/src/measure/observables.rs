@@ -5,6 +5,7 @@ use super::{
     force_stats, pile_geometry, pile_grains, probe_packing_fraction, repose_angles,
 };
 use crate::math::{UP, Vector, radial};
+use crate::params::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// How the pile is measured.
@@ -22,6 +23,16 @@ pub struct MeasureParams {
     /// Half-size (m) of the probe box of the packing fraction, centred on the axis at a third
     /// of the pile's height. Default 2 mm.
     pub probe_half_size: f64,
+}
+
+impl MeasureParams {
+    /// Checks the settings: positive lengths and interval, at least one sector.
+    pub fn check(&self) -> Result<(), Invalid> {
+        Invalid::positive("interval", self.interval)?;
+        Invalid::positive("axis_half_width", self.axis_half_width)?;
+        Invalid::positive("probe_half_size", self.probe_half_size)?;
+        Invalid::unless(self.sectors > 0, "sectors", || "must be at least 1".into())
+    }
 }
 
 impl Default for MeasureParams {
