@@ -57,12 +57,21 @@ fn the_good_scenario_builds() {
 fn settings_out_of_range_are_named_with_their_table() {
     let cases = [
         ("\n[solver]\ntheta = 0.2\n", "solver.theta"),
-        ("\n[solver]\ndisplacement_tol = -1e-8\n", "solver.displacement_tol"),
+        (
+            "\n[solver]\ndisplacement_tol = -1e-8\n",
+            "solver.displacement_tol",
+        ),
         ("\n[solver]\nmax_iter = 0\n", "solver.max_iter"),
         ("\n[settle]\nspeed = 0.0\n", "settle.speed"),
-        ("\n[domain]\nmin = [0.0, 0.0]\nmax = [1.0, -1.0]\n", "domain.max"),
+        (
+            "\n[domain]\nmin = [0.0, 0.0]\nmax = [1.0, -1.0]\n",
+            "domain.max",
+        ),
         ("\n[measure]\nsectors = 0\n", "measure.sectors"),
-        ("\n[capillary]\ncontact_angle = 3.0\n", "capillary.contact_angle"),
+        (
+            "\n[capillary]\ncontact_angle = 3.0\n",
+            "capillary.contact_angle",
+        ),
     ];
     for (table, key) in cases {
         let at = "default_friction = 0.4\n";

@@ -10,12 +10,12 @@ in_both_dims! {
         let mut app = app_with(0.4, Params::default());
         assert_eq!(
             app.schedule.names(),
-            ["wall_lift", "lost_grains", "broad_phase", "capillary", "nscd_solve", "measure"]
+            ["wall_lift", "lost_grains", "gather", "broad_phase", "capillary", "nscd_solve", "measure"]
         );
         let log = Arc::new(Mutex::new(Vec::new()));
         let before = log.clone();
         app.schedule
-            .insert_before("broad_phase", "first_probe", move |_, _| before.lock().unwrap().push("first"))
+            .insert_before("gather", "first_probe", move |_, _| before.lock().unwrap().push("first"))
             .unwrap();
         let after = log.clone();
         app.schedule
@@ -30,7 +30,7 @@ in_both_dims! {
             .unwrap();
         assert_eq!(
             app.schedule.names(),
-            ["wall_lift", "lost_grains", "first_probe", "broad_phase", "capillary", "nscd_solve", "second_probe"]
+            ["wall_lift", "lost_grains", "first_probe", "gather", "broad_phase", "capillary", "nscd_solve", "second_probe"]
         );
         app.step();
         app.step();
@@ -54,7 +54,7 @@ in_both_dims! {
         add_floor(&mut app);
         app.spawn_grain(grain_at(1e-3 * UP, 3e-4));
         app.schedule
-            .insert_before("broad_phase", "sweeper", |world, res| {
+            .insert_before("gather", "sweeper", |world, res| {
                 for (e, _) in world.query::<(talus::hecs::Entity, &talus::Grain)>().iter() {
                     res.commands.despawn(e);
                 }
@@ -62,6 +62,18 @@ in_both_dims! {
             .unwrap();
         app.step();
         assert_eq!(app.grain_count(), 0);
-        assert_eq!(app.resources.bodies.grains, 0, "the broad phase saw the despawn");
+        assert_eq!(app.resources.bodies.grains, 0, "the gathering saw the despawn");
+    }
+
+    #[test]
+    fn the_bodies_are_gathered_whatever_replaces_the_broad_phase() {
+        let mut app = app_with(0.4, Params::default());
+        app.spawn_grain(grain_at(1e-3 * UP, 3e-4));
+        app.schedule.replace("broad_phase", |_, res| res.candidates.clear()).unwrap();
+        app.step();
+        assert_eq!(app.resources.bodies.grains, 1);
+        app.spawn_grain(grain_at(3e-3 * UP, 3e-4));
+        app.step();
+        assert_eq!(app.resources.bodies.grains, 2, "stale arrays");
     }
 }

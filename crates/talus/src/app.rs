@@ -1,8 +1,8 @@
 //! The application: a hecs world, the resources, and a schedule of named systems.
 
 use crate::components::{
-    AngularVelocity, BodyId, Grain, Orientation, Origin, Position, RotationLocked, Velocity, Wall,
-    Wet,
+    AngularVelocity, BodyId, Grain, GrainBundle, Orientation, Origin, Position, RotationLocked,
+    Velocity, Wall, WallBundle, Wet,
 };
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;
@@ -36,11 +36,12 @@ pub enum ScheduleError {
 
 impl Schedule {
     /// The standard NSCD step:
-    /// `wall_lift -> lost_grains -> broad_phase -> capillary -> nscd_solve -> measure`.
+    /// `wall_lift -> lost_grains -> gather -> broad_phase -> capillary -> nscd_solve -> measure`.
     pub fn standard() -> Self {
         let mut s = Schedule::default();
         s.push("wall_lift", systems::wall_lift);
         s.push("lost_grains", systems::lost_grains);
+        s.push("gather", systems::gather);
         s.push("broad_phase", systems::broad_phase);
         s.push("capillary", systems::capillary);
         s.push("nscd_solve", systems::nscd_solve);
@@ -201,20 +202,20 @@ impl App {
             .mass_model
             .mass_inertia(spec.radius, density);
         let id = self.next_id();
-        self.world.spawn((
+        self.world.spawn(GrainBundle {
             id,
-            Grain {
+            grain: Grain {
                 radius: spec.radius,
                 mass,
                 inertia,
                 material: spec.material,
             },
-            Position(spec.position),
-            Origin(spec.position),
-            Velocity(spec.velocity),
-            Orientation(IDENTITY),
-            AngularVelocity(ANG_ZERO),
-        ))
+            position: Position(spec.position),
+            origin: Origin(spec.position),
+            orientation: Orientation(IDENTITY),
+            velocity: Velocity(spec.velocity),
+            angular_velocity: AngularVelocity(ANG_ZERO),
+        })
     }
 
     /// Spawns a grain that cannot rotate.
@@ -265,14 +266,14 @@ impl App {
         rotation: Rotation,
     ) -> Entity {
         let id = self.next_id();
-        self.world.spawn((
+        self.world.spawn(WallBundle {
             id,
-            Wall { shape, material },
-            Position(position),
-            Orientation(rotation),
-            Velocity(Vector::ZERO),
-            AngularVelocity(ANG_ZERO),
-        ))
+            wall: Wall { shape, material },
+            position: Position(position),
+            orientation: Orientation(rotation),
+            velocity: Velocity(Vector::ZERO),
+            angular_velocity: AngularVelocity(ANG_ZERO),
+        })
     }
 
     /// Runs one time step: every system in order, each timed, with the structural changes

@@ -4,8 +4,8 @@
 
 use crate::app::App;
 use crate::components::{
-    AngularVelocity, BodyId, Bridge, Fixed, Grain, Orientation, Origin, Position, RotationLocked,
-    Velocity, Wall, Wet,
+    AngularVelocity, BodyId, Bridge, Fixed, Grain, GrainBundle, GrainQuery, Orientation, Origin,
+    Position, RotationLocked, Velocity, Wall, Wet,
 };
 use crate::math::{AngVector, DIM, Rotation, Vector};
 use crate::measure::Observables;
@@ -125,35 +125,26 @@ impl Checkpoint {
         let world = &app.world;
         let res = &app.resources;
         let mut grains: Vec<GrainState> = world
-            .query::<(
-                &BodyId,
-                &Grain,
-                &Position,
-                &Origin,
-                &Orientation,
-                &Velocity,
-                &AngularVelocity,
-                Option<&Wet>,
-                Option<&RotationLocked>,
-                Option<&Fixed>,
-                Option<&Motion>,
-            )>()
+            .query::<GrainQuery>()
             .iter()
-            .map(
-                |(id, g, x, o, q, v, w, wet, locked, fixed, motion)| GrainState {
-                    id: id.0,
-                    grain: (g.radius, g.mass, g.inertia, g.material),
-                    position: x.0,
-                    origin: o.0,
-                    orientation: q.0,
-                    velocity: v.0,
-                    angular_velocity: w.0,
-                    wet: wet.is_some(),
-                    locked: locked.is_some(),
-                    fixed: fixed.is_some(),
-                    motion: motion.cloned(),
-                },
-            )
+            .map(|g| GrainState {
+                id: g.id.0,
+                grain: (
+                    g.grain.radius,
+                    g.grain.mass,
+                    g.grain.inertia,
+                    g.grain.material,
+                ),
+                position: g.position.0,
+                origin: g.origin.0,
+                orientation: g.orientation.0,
+                velocity: g.velocity.0,
+                angular_velocity: g.angular_velocity.0,
+                wet: g.wet.is_some(),
+                locked: g.locked.is_some(),
+                fixed: g.fixed.is_some(),
+                motion: g.motion.cloned(),
+            })
             .collect();
         grains.sort_by_key(|g| g.id);
         let mut walls: Vec<WallState> = world
@@ -255,20 +246,20 @@ impl Checkpoint {
         let mut entities = rustc_hash::FxHashMap::default();
         for g in &self.grains {
             let (radius, mass, inertia, material) = g.grain;
-            let e = world.spawn((
-                BodyId(g.id),
-                Grain {
+            let e = world.spawn(GrainBundle {
+                id: BodyId(g.id),
+                grain: Grain {
                     radius,
                     mass,
                     inertia,
                     material,
                 },
-                Position(g.position),
-                Origin(g.origin),
-                Orientation(g.orientation),
-                Velocity(g.velocity),
-                AngularVelocity(g.angular_velocity),
-            ));
+                position: Position(g.position),
+                origin: Origin(g.origin),
+                orientation: Orientation(g.orientation),
+                velocity: Velocity(g.velocity),
+                angular_velocity: AngularVelocity(g.angular_velocity),
+            });
             if g.wet {
                 world.insert_one(e, Wet).expect("just spawned");
             }

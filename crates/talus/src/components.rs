@@ -2,7 +2,8 @@
 //!
 //! Grains and walls share [`BodyId`], [`Position`], [`Orientation`], [`Velocity`] and
 //! [`AngularVelocity`]; a grain's velocity is integrated, a wall's is prescribed (walls are
-//! kinematic: infinite mass).
+//! kinematic: infinite mass). A grain's set is [`GrainBundle`], a wall's [`WallBundle`], and
+//! [`GrainQuery`] reads a grain whole: each set is spelt here once.
 
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;
@@ -87,6 +88,74 @@ pub struct Bridge {
     pub d_rupture: f64,
     /// Simulated time at the start of the step in which it formed (s).
     pub formed_at: f64,
+}
+
+/// The components every grain has: what [`crate::App::spawn_grain`] and a checkpoint's
+/// restore spawn (markers such as [`Wet`] or [`Fixed`] are added to it).
+#[derive(Clone, Debug, hecs::Bundle)]
+pub struct GrainBundle {
+    /// Stable id.
+    pub id: BodyId,
+    /// Radius, mass, inertia, material.
+    pub grain: Grain,
+    /// Centre.
+    pub position: Position,
+    /// Where it was at the start of the experiment.
+    pub origin: Origin,
+    /// Orientation.
+    pub orientation: Orientation,
+    /// Velocity.
+    pub velocity: Velocity,
+    /// Angular velocity.
+    pub angular_velocity: AngularVelocity,
+}
+
+/// The components every wall has: what [`crate::App::spawn_wall`] spawns (a
+/// [`crate::systems::Motion`] is added to a moving one).
+#[derive(Clone, Debug, hecs::Bundle)]
+pub struct WallBundle {
+    /// Stable id.
+    pub id: BodyId,
+    /// Shape and material.
+    pub wall: Wall,
+    /// Origin of its frame.
+    pub position: Position,
+    /// Orientation of its frame.
+    pub orientation: Orientation,
+    /// Velocity (prescribed).
+    pub velocity: Velocity,
+    /// Angular velocity (prescribed).
+    pub angular_velocity: AngularVelocity,
+}
+
+/// A grain read whole: its [`GrainBundle`] and its markers, for the solver's arrays, the
+/// snapshots and the checkpoints.
+#[derive(hecs::Query)]
+pub struct GrainQuery<'a> {
+    /// The entity.
+    pub entity: hecs::Entity,
+    /// Stable id.
+    pub id: &'a BodyId,
+    /// Radius, mass, inertia, material.
+    pub grain: &'a Grain,
+    /// Centre.
+    pub position: &'a Position,
+    /// Where it was at the start of the experiment.
+    pub origin: &'a Origin,
+    /// Orientation.
+    pub orientation: &'a Orientation,
+    /// Velocity.
+    pub velocity: &'a Velocity,
+    /// Angular velocity.
+    pub angular_velocity: &'a AngularVelocity,
+    /// Whether it is wet.
+    pub wet: Option<&'a Wet>,
+    /// Whether its rotation is locked.
+    pub locked: Option<&'a RotationLocked>,
+    /// Whether it is fixed.
+    pub fixed: Option<&'a Fixed>,
+    /// A kinematic grain's motion.
+    pub motion: Option<&'a crate::systems::Motion>,
 }
 
 impl Bridge {

@@ -11,7 +11,7 @@
 //!
 //! The simulation is an ECS application on `hecs`: grains and walls are entities, and each
 //! step runs an ordered, editable list of named systems
-//! (`wall_lift -> broad_phase -> capillary -> nscd_solve -> measure`), see [`Schedule`].
+//! (`wall_lift -> lost_grains -> gather -> broad_phase -> capillary -> nscd_solve -> measure`), see [`Schedule`].
 #![warn(missing_docs)]
 
 #[cfg(all(feature = "dim2", feature = "dim3"))]

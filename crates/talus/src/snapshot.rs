@@ -4,10 +4,7 @@
 use std::collections::HashMap;
 
 use crate::app::App;
-use crate::components::{
-    AngularVelocity, BodyId, Bridge, Fixed, Grain, Orientation, Origin, Position, Velocity, Wall,
-    Wet,
-};
+use crate::components::{BodyId, Bridge, GrainQuery, Orientation, Position, Velocity, Wall};
 use crate::math::{DIM, Vector, pose, to_xyz};
 use crate::measure::{
     ContactSample, MeasureParams, Observables, WALL, bridge_sample, force_threshold, observe,
@@ -22,27 +19,18 @@ pub fn capture(app: &App) -> Snapshot {
     let world = &app.world;
     let res = &app.resources;
     let mut grains: Vec<GrainState> = world
-        .query::<(
-            &BodyId,
-            &Grain,
-            &Position,
-            &Velocity,
-            &AngularVelocity,
-            Option<&Origin>,
-            Option<&Wet>,
-            Option<&Fixed>,
-        )>()
+        .query::<GrainQuery>()
         .iter()
-        .map(|(id, g, x, v, w, origin, wet, fixed)| GrainState {
-            id: id.0,
-            position: to_xyz(x.0),
-            velocity: to_xyz(v.0),
-            angular_velocity: angular_xyz(w.0),
-            radius: g.radius,
-            mass: g.mass,
-            origin: to_xyz(origin.map_or(x.0, |o| o.0)),
-            wet: wet.is_some(),
-            fixed: fixed.is_some(),
+        .map(|g| GrainState {
+            id: g.id.0,
+            position: to_xyz(g.position.0),
+            velocity: to_xyz(g.velocity.0),
+            angular_velocity: angular_xyz(g.angular_velocity.0),
+            radius: g.grain.radius,
+            mass: g.grain.mass,
+            origin: to_xyz(g.origin.0),
+            wet: g.wet.is_some(),
+            fixed: g.fixed.is_some(),
         })
         .collect();
     grains.sort_by_key(|g| g.id);

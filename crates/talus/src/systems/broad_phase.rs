@@ -1,18 +1,13 @@
-//! `broad_phase`: extracts the dense body arrays and lists the candidate contacts.
+//! `broad_phase`: lists the candidate contacts of the bodies `gather` copied.
 
-use crate::components::{
-    AngularVelocity, BodyId, Bridge, Fixed, Grain, Orientation, Position, RotationLocked, Velocity,
-    Wall,
-};
-use crate::math::pose;
+use crate::components::Bridge;
 use crate::resources::Resources;
-use crate::solver::{BodyVelocity, SolverBodies, pair_key};
-use hecs::{Entity, World};
+use crate::solver::{SolverBodies, pair_key};
+use hecs::World;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
-/// Fills `res.bodies` from the world (grains sorted by id, then walls) and lists in
-/// `res.candidates` every grain–grain pair and grain–wall feature whose gap is within the
+/// Lists in `res.candidates` every grain–grain pair and grain–wall feature whose gap is within the
 /// alert distance (the detection margin plus what the pair can close within the step) or, for
 /// a bridged pair, within the bridge's rupture distance: the solve applies the bridge's
 /// attraction through the pair's contact. A wall is tested only against the grains of the
@@ -25,7 +20,6 @@ pub fn broad_phase(world: &mut World, res: &mut Resources) {
         candidates,
         ..
     } = res;
-    gather(world, bodies);
     let dt = params.dt;
     let reach = 2.0 * (bodies.max_speed() * dt + params.gravity.length() * dt * dt);
     let alert = params.solver.alert_distance + reach;
@@ -83,73 +77,4 @@ pub(crate) fn gap(bodies: &SolverBodies, i: usize, j: usize) -> Option<f64> {
     shape
         .contact(pose, bodies.x[grain], bodies.radius[grain])
         .map(|c| c.gap)
-}
-
-/// Copies the grains (sorted by [`BodyId`]) and then the walls into the dense arrays.
-fn gather(world: &World, bodies: &mut SolverBodies) {
-    bodies.clear();
-    let mut grains: Vec<_> = world
-        .query::<(
-            Entity,
-            &BodyId,
-            &Grain,
-            &Position,
-            &Orientation,
-            &Velocity,
-            &AngularVelocity,
-            Option<&RotationLocked>,
-            Option<&Fixed>,
-        )>()
-        .iter()
-        .map(|(e, id, g, x, q, v, w, locked, fixed)| {
-            let held = (locked.is_some(), fixed.is_some());
-            (*id, e, *g, x.0, q.0, v.0, w.0, held)
-        })
-        .collect();
-    grains.sort_unstable_by_key(|g| g.0);
-    for (id, entity, grain, x, q, v, w, (locked, fixed)) in grains {
-        bodies.entity.push(entity);
-        bodies.id.push(id.0);
-        bodies.x.push(x);
-        bodies.q.push(q);
-        bodies.vel.push(BodyVelocity { v, w });
-        bodies.radius.push(grain.radius);
-        bodies
-            .inv_mass
-            .push(if fixed { 0.0 } else { 1.0 / grain.mass });
-        bodies.inv_inertia.push(if locked || fixed {
-            0.0
-        } else {
-            1.0 / grain.inertia
-        });
-        bodies.material.push(grain.material);
-    }
-    bodies.grains = bodies.x.len();
-
-    let mut walls: Vec<_> = world
-        .query::<(
-            Entity,
-            &BodyId,
-            &Wall,
-            &Position,
-            &Orientation,
-            &Velocity,
-            &AngularVelocity,
-        )>()
-        .iter()
-        .map(|(e, id, wall, x, q, v, w)| (*id, e, wall.clone(), x.0, q.0, v.0, w.0))
-        .collect();
-    walls.sort_unstable_by_key(|w| w.0);
-    for (id, entity, wall, x, q, v, w) in walls {
-        bodies.entity.push(entity);
-        bodies.id.push(id.0);
-        bodies.x.push(x);
-        bodies.q.push(q);
-        bodies.vel.push(BodyVelocity { v, w });
-        bodies.radius.push(0.0);
-        bodies.inv_mass.push(0.0);
-        bodies.inv_inertia.push(0.0);
-        bodies.material.push(wall.material);
-        bodies.walls.push((wall.shape, pose(x, q)));
-    }
 }

@@ -1,8 +1,9 @@
 //! The systems, one file each, in the order the standard schedule runs them:
-//! `wall_lift -> lost_grains -> broad_phase -> capillary -> nscd_solve -> measure`.
+//! `wall_lift -> lost_grains -> gather -> broad_phase -> capillary -> nscd_solve -> measure`.
 
 mod broad_phase;
 mod capillary;
+mod gather;
 mod lost_grains;
 mod measure;
 mod nscd_solve;
@@ -10,6 +11,7 @@ mod wall_lift;
 
 pub use broad_phase::broad_phase;
 pub use capillary::capillary;
+pub use gather::gather;
 pub use lost_grains::lost_grains;
 pub use measure::{measure, observables};
 pub use nscd_solve::nscd_solve;
