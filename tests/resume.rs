@@ -80,6 +80,9 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
         let expected = talus::output::run(&scenario(0.18), &whole, &[], quiet).unwrap();
         let first = talus::output::run(&scenario(0.09), &parts, &[], quiet).unwrap();
         assert_ne!(first.end.state_hash, expected.end.state_hash);
+        // a row after the checkpoint torn by a kill, dropped on resuming
+        let mut series_file = std::fs::OpenOptions::new().append(true).open(parts.join("series.csv")).unwrap();
+        std::io::Write::write_all(&mut series_file, b"0.095,1e-9,12").unwrap();
         let resumed = talus::output::resume(&scenario(0.18), &parts, &[], quiet).unwrap();
 
         assert_eq!(resumed.end.state_hash, expected.end.state_hash);

@@ -187,24 +187,29 @@ pub fn flank_slopes(
 /// NaN or 0 throughout (the sectors of a 2D pile, the bridges of a dry one) is not plotted.
 /// Returns the plots written.
 pub fn plots(series: &Path, dir: &Path, r_min: Option<f64>) -> Result<Vec<PathBuf>> {
-    let text = std::fs::read_to_string(series)
-        .with_context(|| format!("cannot read {}", series.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .unwrap_or("")
-        .split(',')
-        .map(str::trim)
+    let cannot = || format!("cannot read {}", series.display());
+    // flexible: the last row of a killed run may be torn
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(series)
+        .with_context(cannot)?;
+    let header: Vec<String> = reader
+        .headers()
+        .with_context(cannot)?
+        .iter()
+        .map(|h| h.trim().to_string())
         .collect();
-    let rows: Vec<Vec<f64>> = lines
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            l.split(',')
+    let rows: Vec<Vec<f64>> = reader
+        .records()
+        .map(|row| {
+            let row = row.with_context(cannot)?;
+            Ok(row
+                .iter()
                 .map(|v| v.trim().parse().unwrap_or(f64::NAN))
-                .collect()
+                .collect())
         })
-        .collect();
-    let time = header.iter().position(|&h| h == "time_s").unwrap_or(0);
+        .collect::<Result<_>>()?;
+    let time = header.iter().position(|h| h == "time_s").unwrap_or(0);
     let mut groups: Vec<(String, Vec<(String, usize)>)> = Vec::new();
     for (column, name) in header.iter().enumerate().filter(|&(c, _)| c != time) {
         let (key, series_name) = group_of(name);

@@ -2,7 +2,6 @@
 //! observables of its stored snapshots measured again without simulating, into
 //! `measure.csv` (a row per snapshot) and `measure.json` (the last snapshot's).
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -196,26 +195,26 @@ pub struct Measured {
 pub fn measure_run(rundir: &Path) -> Result<Measured> {
     let snapshots = store::list(rundir)?;
     let scenario = Scenario::of_run(rundir)?;
-    let mut csv = String::new();
+    let mut csv = csv::Writer::from_writer(Vec::new());
     let mut last = None;
-    for (_, path) in &snapshots {
+    for (k, (_, path)) in snapshots.iter().enumerate() {
         let snapshot = store::read(path)?;
         let observed = scenario
             .observe(&snapshot)
             .with_context(|| format!("cannot measure {}", path.display()))?;
-        if csv.is_empty() {
-            let names: Vec<&str> = observed.columns.iter().map(|c| c.0).collect();
-            writeln!(csv, "time_s,{}", names.join(",")).expect("a String takes any text");
+        if k == 0 {
+            let names = observed.columns.iter().map(|c| c.0);
+            csv.write_record(std::iter::once("time_s").chain(names))?;
         }
-        let values: Vec<String> = observed.columns.iter().map(|c| c.1.to_string()).collect();
         // rounded to the nanosecond, as in series.csv
         let time = (snapshot.time * 1e9).round() / 1e9;
-        writeln!(csv, "{time},{}", values.join(",")).expect("a String takes any text");
+        let values = observed.columns.iter().map(|c| c.1.to_string());
+        csv.write_record(std::iter::once(time.to_string()).chain(values))?;
         last = Some((path, snapshot.time, observed.json));
     }
     let (path, time, observables) = last.expect("store::list finds at least one snapshot");
     let csv_path = rundir.join(CSV);
-    store::write_atomic(&csv_path, csv.as_bytes())?;
+    store::write_atomic(&csv_path, &csv.into_inner()?)?;
     let relative = path.strip_prefix(rundir).unwrap_or(path);
     let json = serde_json::json!({
         "snapshot": relative.display().to_string(),

@@ -189,7 +189,7 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
         .map(|(dir, settings)| read_point(dir, settings))
         .collect::<Result<Vec<_>>>()?;
     let csv = options.out.join("sweep.csv");
-    std::fs::write(&csv, csv_text(axes, &points))
+    std::fs::write(&csv, csv_text(axes, &points)?)
         .with_context(|| format!("cannot write {}", csv.display()))?;
     let plot = plot(axes, &points, &options.out.join("sweep.png"))?;
     Ok(SweepReport {
@@ -407,7 +407,8 @@ fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<()> {
     Ok(())
 }
 
-/// A value as a CSV cell or a label: strings without quotes.
+/// A value as a CSV cell or a label: a string as itself (the CSV writer quotes it where it
+/// must), anything else as TOML writes it.
 fn plain(value: &Value) -> String {
     match value {
         Value::String(s) => s.clone(),
@@ -416,7 +417,7 @@ fn plain(value: &Value) -> String {
 }
 
 /// `sweep.csv`: the keys, [`COLUMNS`], `grains_lost` when a run reports it, [`PERF_COLUMNS`].
-fn csv_text(axes: &[Axis], points: &[PointResult]) -> String {
+fn csv_text(axes: &[Axis], points: &[PointResult]) -> Result<Vec<u8>> {
     let lost = points.iter().any(|p| p.grains_lost.is_some());
     let mut header: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
     header.extend(COLUMNS);
@@ -424,7 +425,8 @@ fn csv_text(axes: &[Axis], points: &[PointResult]) -> String {
         header.push(GRAINS_LOST);
     }
     header.extend(PERF_COLUMNS);
-    let mut text = header.join(",") + "\n";
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    csv.write_record(&header)?;
     for point in points {
         let mut cells: Vec<String> = point.settings.iter().map(plain).collect();
         let mut values = point.finals.clone();
@@ -433,9 +435,9 @@ fn csv_text(axes: &[Axis], points: &[PointResult]) -> String {
         }
         values.extend([point.sweeps_per_step, point.max_overlap_rel, point.wall_s]);
         cells.extend(values.iter().map(f64::to_string));
-        text += &(cells.join(",") + "\n");
+        csv.write_record(&cells)?;
     }
-    text
+    Ok(csv.into_inner()?)
 }
 
 /// The columns of [`COLUMNS`] that `sweep.png` plots: the left and right flank angles.
@@ -500,6 +502,32 @@ fn plot(axes: &[Axis], points: &[PointResult], path: &Path) -> Result<Option<Pat
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_table_quotes_a_value_with_a_comma_and_reads_back() {
+        let axis = Axis {
+            name: "material".into(),
+            path: "grains.0.material".into(),
+            values: vec![Value::String("sand, wet".into())],
+        };
+        let point = PointResult {
+            settings: axis.values.clone(),
+            finals: vec![1.5; COLUMNS.len()],
+            grains_lost: None,
+            sweeps_per_step: 7.0,
+            max_overlap_rel: 1e-3,
+            wall_s: 2.0,
+        };
+        let text = csv_text(&[axis], &[point]).unwrap();
+        let mut reader = csv::Reader::from_reader(text.as_slice());
+        let header = reader.headers().unwrap().clone();
+        assert_eq!(header.len(), 1 + COLUMNS.len() + PERF_COLUMNS.len());
+        let row = reader.records().next().unwrap().unwrap();
+        assert_eq!(
+            (&row[0], &row[1], &row[header.len() - 1]),
+            ("sand, wet", "1.5", "2")
+        );
+    }
 
     #[test]
     fn the_plot_shows_the_flank_angles() {

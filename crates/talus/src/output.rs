@@ -217,7 +217,18 @@ pub struct Summary {
 }
 
 /// The columns of `series.csv` before the [`Observables`].
-const SERIES_HEADER: &str = "time_s,kinetic_energy_j,contacts,active_contacts,iterations,residual,converged,max_overlap_m,unconverged_steps,bridges";
+const SERIES_HEADER: [&str; 10] = [
+    "time_s",
+    "kinetic_energy_j",
+    "contacts",
+    "active_contacts",
+    "iterations",
+    "residual",
+    "converged",
+    "max_overlap_m",
+    "unconverged_steps",
+    "bridges",
+];
 
 /// The checkpoint of a run folder, rewritten at every output interval.
 pub const CHECKPOINT: &str = "checkpoint.bin";
@@ -350,8 +361,7 @@ fn run_from(
             ControlFlow::Break(signal) => return interrupt(&app, totals, signal),
         }
     }
-    let mut series =
-        std::io::BufWriter::new(open_series(&series_path, resumed_at).map_err(io(&series_path))?);
+    let mut series = open_series(&series_path, resumed_at).map_err(io(&series_path))?;
     let start = snapshot::capture(&app);
     if resumed_at.is_none() {
         // the state the experiment starts from, measured as `talus measure` measures its
@@ -403,29 +413,23 @@ fn run_from(
 /// Writes the row of `series.csv` of `app`'s present step, whose interval's largest overlap
 /// is `overlap` (m), and flushes it: a row per interval is cheap to flush, and lets a long
 /// run be watched.
-fn write_row(series: &mut impl Write, app: &App, overlap: f64) -> std::io::Result<()> {
+fn write_row(series: &mut Series, app: &App, overlap: f64) -> std::io::Result<()> {
     let (res, stats) = (&app.resources, &app.resources.stats);
-    let observed: Vec<String> = res
-        .observables
-        .columns()
-        .iter()
-        .map(|c| c.1.to_string())
-        .collect();
-    writeln!(
-        series,
-        "{},{},{},{},{},{},{},{},{},{},{}",
-        res.clock.time_to_print(),
-        stats.kinetic_energy,
-        stats.solve.contacts,
-        stats.solve.active_contacts,
-        stats.solve.iterations,
-        stats.solve.residual,
-        u8::from(stats.solve.converged),
-        overlap,
-        res.unconverged_steps,
-        stats.bridges,
-        observed.join(",")
-    )?;
+    let solve = &stats.solve;
+    let mut row = vec![
+        res.clock.time_to_print().to_string(),
+        stats.kinetic_energy.to_string(),
+        solve.contacts.to_string(),
+        solve.active_contacts.to_string(),
+        solve.iterations.to_string(),
+        solve.residual.to_string(),
+        u8::from(solve.converged).to_string(),
+        overlap.to_string(),
+        res.unconverged_steps.to_string(),
+        stats.bridges.to_string(),
+    ];
+    row.extend(res.observables.columns().iter().map(|c| c.1.to_string()));
+    series.write_record(&row)?;
     series.flush()
 }
 
@@ -533,29 +537,35 @@ fn settle_deposit(
     })
 }
 
+/// The writer of `series.csv`.
+type Series = csv::Writer<std::fs::File>;
+
 /// `series.csv` with its header, ready for the rows after `resumed_at` (s): a new file, or,
 /// for a resumed run, the file with its rows up to `resumed_at`, those after it dropped
 /// (written after the checkpoint by the interrupted run).
-fn open_series(path: &Path, resumed_at: Option<f64>) -> std::io::Result<std::fs::File> {
-    let observed: Vec<&str> = Observables::default()
-        .columns()
-        .iter()
-        .map(|c| c.0)
-        .collect();
-    let mut text = format!("{SERIES_HEADER},{}\n", observed.join(","));
+fn open_series(path: &Path, resumed_at: Option<f64>) -> std::io::Result<Series> {
+    let observables = Observables::default();
+    let header = SERIES_HEADER.iter().copied();
+    let mut kept = csv::Writer::from_writer(Vec::new());
+    kept.write_record(header.chain(observables.columns().iter().map(|c| c.0)))?;
     if let Some(at) = resumed_at {
-        let old = std::fs::read_to_string(path)?;
-        for row in old.lines().skip(1) {
-            let time = row.split(',').next().and_then(|t| t.parse::<f64>().ok());
+        // flexible: a row written after the checkpoint may be torn
+        let old = csv::ReaderBuilder::new().flexible(true).from_path(path)?;
+        for row in old.into_records() {
+            let row = row?;
+            let time = row.get(0).and_then(|t| t.parse::<f64>().ok());
             // the rows' times are rounded to the nanosecond (`Clock::time_to_print`)
             if time.is_some_and(|t| t <= at + 1e-9) {
-                text.push_str(row);
-                text.push('\n');
+                kept.write_record(&row)?;
             }
         }
     }
-    write_atomic(path, text.as_bytes())?;
-    std::fs::OpenOptions::new().append(true).open(path)
+    let text = kept.into_inner().map_err(|e| e.into_error())?;
+    write_atomic(path, &text)?;
+    let file = std::fs::OpenOptions::new().append(true).open(path)?;
+    Ok(csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(file))
 }
 
 /// Writes `bytes` to `path` through a temporary file of its own in the same folder, synced to
