@@ -11,8 +11,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow};
 use toml::Value;
+
+use crate::engine::{Scenario, with_engine};
 
 /// The presets the cases scale, with the number of grains they hold.
 const BASES: [(u8, &str, &str); 2] = [
@@ -218,34 +220,42 @@ pub struct Rest {
     pub max_displacement_rel: f64,
 }
 
-macro_rules! time_case {
-    ($engine:ident, $path:expr, $text:expr, $rest:expr) => {{
-        let scenario = $engine::scenario::Scenario::parse($text, $path)?;
-        let mut app = scenario.build()?;
-        let bar = crate::progress_bar(
-            (scenario.duration / app.resources.params.dt).round() as u64,
+/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s) after `rest`
+/// seconds with the walls held (none if 0), after writing its scenario to
+/// `out/<case>.toml`.
+pub fn time(case: Case, duration: Option<f64>, rest: f64, out: &Path) -> Result<Timing> {
+    let (text, width_m) = case.scenario(duration, rest)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let path = out.join(format!("{}.toml", case.name()));
+    std::fs::write(&path, &text).with_context(|| format!("cannot write {}", path.display()))?;
+    let scenario = Scenario::parse(&path, &text)?;
+    let (path, rest_s) = (path.as_path(), rest);
+    let timing = with_engine!(&scenario, |engine, s| {
+        let mut app = s.build()?;
+        let bar = crate::shared::progress_bar(
+            (s.duration / app.resources.params.dt).round() as u64,
             "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
         );
         let started = Instant::now();
-        if let Some(settle) = &scenario.settle {
+        if let Some(settle) = &s.settle {
             app.settle(settle, |app| {
                 let time = app.resources.clock.time;
-                bar.set_message(format!("{}: settling, {time:.3} s", $path.display()));
+                bar.set_message(format!("{}: settling, {time:.3} s", path.display()));
             })
-            .map_err(|e| anyhow!("{}: {e}", $path.display()))?;
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
         }
         let settle_s = started.elapsed().as_secs_f64();
-        let r_min = $engine::output::smallest_radius(&app);
+        let r_min = engine::output::smallest_radius(&app);
         let dt = app.resources.params.dt;
-        let rest = ($rest > 0.0).then(|| {
-            bar.set_message(format!("{}: at rest", $path.display()));
+        let rest = (rest_s > 0.0).then(|| {
+            bar.set_message(format!("{}: at rest", path.display()));
             let mass: f64 = app
                 .world
-                .query::<&$engine::Grain>()
+                .query::<&engine::Grain>()
                 .iter()
                 .map(|g| g.mass)
                 .sum();
-            let rest_steps = ($rest / dt).round() as u64;
+            let rest_steps = (rest_s / dt).round() as u64;
             let mut energy = 0.0;
             while app.resources.clock.step < rest_steps {
                 app.step();
@@ -256,7 +266,7 @@ macro_rules! time_case {
             }
             let moved = app
                 .world
-                .query::<(&$engine::Position, &$engine::Origin)>()
+                .query::<(&engine::Position, &engine::Origin)>()
                 .iter()
                 .map(|(x, origin)| (x.0 - origin.0).length())
                 .fold(0.0, f64::max);
@@ -266,10 +276,10 @@ macro_rules! time_case {
                 max_displacement_rel: moved / r_min,
             }
         });
-        bar.set_message(format!("{}: the lift", $path.display()));
+        bar.set_message(format!("{}: the lift", path.display()));
         app.resources.profile = Default::default();
         let first = app.resources.clock.step;
-        let steps = first + ((scenario.duration - $rest) / dt).round() as u64;
+        let steps = first + ((s.duration - rest_s) / dt).round() as u64;
         let (mut updates, mut contacts, mut max_overlap, mut unconverged) = (0u64, 0u64, 0.0f64, 0);
         let started = Instant::now();
         while app.resources.clock.step < steps {
@@ -304,22 +314,7 @@ macro_rules! time_case {
             rest,
             ..Timing::default()
         }
-    }};
-}
-
-/// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s) after `rest`
-/// seconds with the walls held (none if 0), after writing its scenario to
-/// `out/<case>.toml`.
-pub fn time(case: Case, duration: Option<f64>, rest: f64, out: &Path) -> Result<Timing> {
-    let (text, width_m) = case.scenario(duration, rest)?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let path = out.join(format!("{}.toml", case.name()));
-    std::fs::write(&path, &text).with_context(|| format!("cannot write {}", path.display()))?;
-    let timing = match case.dim {
-        2 => time_case!(talus2d, &path, &text, rest),
-        3 => time_case!(talus3d, &path, &text, rest),
-        dim => bail!("no {dim}D engine"),
-    };
+    });
     Ok(Timing {
         name: case.name(),
         grains: case.grains,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use talus2d::scenario::ANGLES_AGREE;
 
-use crate::Scenario;
+use crate::engine::Scenario;
 
 /// Where `talus check` looks for scenarios when given none.
 pub const SCENARIOS: &str = "assets/scenarios";
@@ -64,7 +64,7 @@ pub fn default_scenarios(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 fn has_expect(path: &Path) -> Result<bool> {
-    let table: toml::Table = crate::read(path)?
+    let table: toml::Table = crate::shared::read(path)?
         .parse()
         .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e.message()))?;
     Ok(table.contains_key("expect"))
@@ -96,7 +96,7 @@ pub fn estimate(files: &[PathBuf], runs: &Path) -> Result<(f64, String)> {
                 wall
             }
             None => {
-                let scenario = Scenario::parse(file, &crate::read(file)?)?;
+                let scenario = Scenario::parse(file, &crate::shared::read(file)?)?;
                 let (grains, steps) = scenario.size()?;
                 grains as f64 * steps as f64 * GRAIN_STEP_S[scenario.dim() - 2]
             }
@@ -120,7 +120,7 @@ pub fn estimate(files: &[PathBuf], runs: &Path) -> Result<(f64, String)> {
 pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
     let mut rows = Vec::new();
     for file in files {
-        let text = crate::read(file)?;
+        let text = crate::shared::read(file)?;
         let expectations = Scenario::parse(file, &text)?.expectations()?;
         if expectations.is_empty() {
             bail!("{}: expect: no [expect] table to check", file.display());
@@ -161,7 +161,7 @@ pub(crate) fn read_final(summary: &Path) -> Result<serde_json::Value> {
 
 /// A `summary.json`, whole.
 pub(crate) fn read_summary(summary: &Path) -> Result<serde_json::Value> {
-    serde_json::from_str(&crate::read(summary)?)
+    serde_json::from_str(&crate::shared::read(summary)?)
         .with_context(|| format!("{}: not JSON", summary.display()))
 }
 

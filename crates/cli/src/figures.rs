@@ -9,8 +9,8 @@ use talus_render::Renderer;
 use talus_render::plot::{Chart, PlotAxis};
 use talus_snapshot::Snapshot;
 
+use crate::engine::{Scenario, with_engine};
 use crate::frames::{self, FrameStyle, Framing, Slope};
-use crate::measure::Scenario;
 use crate::store::{self, Stored};
 
 /// The evolution figure's file in a run folder.
@@ -127,38 +127,6 @@ pub fn final_pile(
     Ok(())
 }
 
-/// The flanks of a snapshot measured in the engine of its dimension.
-macro_rules! slopes_in {
-    ($engine:ident, $scenario:expr, $snapshot:expr) => {{
-        use $engine::math::to_xyz;
-        use $engine::measure;
-        let params = $scenario.params()?;
-        let input = $engine::snapshot::MeasureInput::new($snapshot, params.gravity.length());
-        let flanks = measure::flanks(
-            &input.positions,
-            &input.radii,
-            input.d_max,
-            params.measure.sectors,
-        );
-        let slope = |flank: Option<measure::Flank>| {
-            flank.map(|f| {
-                let up = $engine::math::UP;
-                let end = f.line[1];
-                let outward = (end - up * $engine::math::height(end)).normalize_or_zero();
-                Slope {
-                    line: f.line.map(to_xyz),
-                    angle_deg: f.fit_deg,
-                    se_deg: f.fit_se_deg,
-                    foot: to_xyz(outward * f.foot + up * f.base),
-                    top: to_xyz(up * (f.base + f.height)),
-                    window: [0.2, 0.8].map(|k| f.base + k * f.height),
-                }
-            })
-        };
-        Ok((slope(flanks.left), slope(flanks.right)))
-    }};
-}
-
 /// The left and right flanks of the pile in `snapshot`, measured exactly as the run of
 /// `scenario` measured them (`angle_left_flank_deg`, `angle_right_flank_deg`).
 pub fn flank_slopes(
@@ -172,10 +140,34 @@ pub fn flank_slopes(
             scenario.dim()
         );
     }
-    match scenario {
-        Scenario::Two(s) => slopes_in!(talus2d, s, snapshot),
-        Scenario::Three(s) => slopes_in!(talus3d, s, snapshot),
-    }
+    with_engine!(scenario, |engine, s| {
+        use engine::math::to_xyz;
+        use engine::measure;
+        let params = s.params()?;
+        let input = engine::snapshot::MeasureInput::new(snapshot, params.gravity.length());
+        let flanks = measure::flanks(
+            &input.positions,
+            &input.radii,
+            input.d_max,
+            params.measure.sectors,
+        );
+        let slope = |flank: Option<measure::Flank>| {
+            flank.map(|f| {
+                let up = engine::math::UP;
+                let end = f.line[1];
+                let outward = (end - up * engine::math::height(end)).normalize_or_zero();
+                Slope {
+                    line: f.line.map(to_xyz),
+                    angle_deg: f.fit_deg,
+                    se_deg: f.fit_se_deg,
+                    foot: to_xyz(outward * f.foot + up * f.base),
+                    top: to_xyz(up * (f.base + f.height)),
+                    window: [0.2, 0.8].map(|k| f.base + k * f.height),
+                }
+            })
+        };
+        Ok((slope(flanks.left), slope(flanks.right)))
+    })
 }
 
 /// Plots the columns of the time series `series` (a CSV file with a header, time first)

@@ -13,8 +13,8 @@ use anyhow::{Context, Result, bail};
 use talus_render::plot::PlotAxis;
 use toml::Value;
 
-use crate::Scenario;
 use crate::check::{final_of, number, read_summary};
+use crate::engine::Scenario;
 
 /// Short names of keys for `--set`: `(alias, dotted path)`.
 pub const ALIASES: &[(&str, &str)] = &[
@@ -153,7 +153,7 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
             bail!("--set {}: `{}` is swept twice", axis.name, axis.path);
         }
     }
-    let text = crate::read(scenario)?;
+    let text = crate::shared::read(scenario)?;
     Scenario::parse(scenario, &text)?;
     let base: Value = toml::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}: {}", scenario.display(), e.message()))?;
@@ -352,7 +352,7 @@ fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<()> {
     let jobs = options.jobs.clamp(1, dirs.len().max(1));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = (cores / jobs).max(1).to_string();
-    let bar = crate::progress_bar(
+    let bar = crate::shared::progress_bar(
         dirs.len() as u64,
         "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} points (eta {eta})",
     );

@@ -300,7 +300,7 @@ fn the_final_figure_shows_the_angles_the_run_measured() {
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let snapshots = talus_cli::store::list(&out).unwrap();
     let last = talus_cli::store::read(&snapshots.last().unwrap().1).unwrap();
-    let scenario = talus_cli::measure::Scenario::of_run(&out).unwrap();
+    let scenario = talus_cli::engine::Scenario::of_run(&out).unwrap();
     let (left, right) = figures::flank_slopes(&last, &scenario).unwrap();
     let mut compared = 0;
     for (slope, key) in [

@@ -7,6 +7,27 @@ use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
+/// Where a run stands, for a progress display.
+#[derive(Clone, Copy, Debug)]
+pub struct RunStatus {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Simulated time at the end (s).
+    pub duration: f64,
+    /// Steps done.
+    pub steps: u64,
+    /// Whether the deposit is settling before t = 0 (`time` is then the settling time).
+    pub settling: bool,
+    /// The number of the output interval this output ends (0 at the start, the last one at
+    /// the end even where the duration is not a whole number of intervals), or `None` at one
+    /// of the extra times asked of the run (and during the settling).
+    pub interval: Option<u64>,
+    /// Whether this output is at one of the extra times asked of the run.
+    pub extra: bool,
+    /// Whether this is the run's last output, at its end.
+    pub last: bool,
+}
+
 /// A grain's state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GrainState {
