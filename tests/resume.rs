@@ -76,14 +76,13 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
     fn a_resumed_run_ends_as_the_uninterrupted_one() {
         let dir = std::env::temp_dir().join(format!("talus-resume-{}d-{}", talus::DIM, std::process::id()));
         let (whole, parts) = (dir.join("whole"), dir.join("parts"));
-        let quiet = |_: talus::output::RunStatus, _: &talus::snapshot::Snapshot| {};
-        let expected = talus::output::run(&scenario(0.18), &whole, &[], quiet).unwrap();
-        let first = talus::output::run(&scenario(0.09), &parts, &[], quiet).unwrap();
+        let expected = talus::output::run(&scenario(0.18), &whole, &[], &mut []).unwrap();
+        let first = talus::output::run(&scenario(0.09), &parts, &[], &mut []).unwrap();
         assert_ne!(first.end.state_hash, expected.end.state_hash);
         // a row after the checkpoint torn by a kill, dropped on resuming
         let mut series_file = std::fs::OpenOptions::new().append(true).open(parts.join("series.csv")).unwrap();
         std::io::Write::write_all(&mut series_file, b"0.095,1e-9,12").unwrap();
-        let resumed = talus::output::resume(&scenario(0.18), &parts, &[], quiet).unwrap();
+        let resumed = talus::output::resume(&scenario(0.18), &parts, &[], &mut []).unwrap();
 
         assert_eq!(resumed.end.state_hash, expected.end.state_hash);
         let series = |d: &Path| std::fs::read_to_string(d.join("series.csv")).unwrap();
@@ -100,18 +99,17 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
     #[test]
     fn extra_output_times_are_met_at_their_step_and_change_nothing() {
         let dir = std::env::temp_dir().join(format!("talus-extra-{}d-{}", talus::DIM, std::process::id()));
-        let quiet = |_: talus::output::RunStatus, _: &talus::snapshot::Snapshot| {};
-        let plain = talus::output::run(&scenario(0.07), &dir.join("plain"), &[], quiet).unwrap();
+        let plain = talus::output::run(&scenario(0.07), &dir.join("plain"), &[], &mut []).unwrap();
         let mut seen = Vec::new();
         // 0.045 s falls inside an interval, 0.06 s ends one, 1 s is past the end (0.07 s,
         // which closes a shorter last interval)
         let extra = [0.045, 0.06, 1.0];
-        let with = talus::output::run(&scenario(0.07), &dir.join("extra"), &extra, |s, x| {
+        let mut recording = talus::output::Snapshots(|s: talus::output::RunStatus, x: &talus::snapshot::Snapshot| {
             if !s.settling {
                 seen.push((s.interval, s.extra, s.last, x.time));
             }
-        })
-        .unwrap();
+        });
+        let with = talus::output::run(&scenario(0.07), &dir.join("extra"), &extra, &mut [&mut recording]).unwrap();
         assert_eq!(with.end.state_hash, plain.end.state_hash);
         let series = |d: &Path| std::fs::read_to_string(d.join("series.csv")).unwrap();
         assert_eq!(series(&dir.join("extra")), series(&dir.join("plain")));
@@ -133,8 +131,7 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
     #[test]
     fn a_missing_checkpoint_is_named() {
         let dir = std::env::temp_dir().join("talus-resume-nothing-here");
-        let quiet = |_: talus::output::RunStatus, _: &talus::snapshot::Snapshot| {};
-        let error = talus::output::resume(&scenario(0.1), &dir, &[], quiet).unwrap_err().to_string();
+        let error = talus::output::resume(&scenario(0.1), &dir, &[], &mut []).unwrap_err().to_string();
         assert!(error.contains("checkpoint.bin"), "{error}");
     }
 
@@ -168,8 +165,7 @@ fill = {{ kind = "deposit", base = {base}, width = 0.004, count = 120, radius = 
         let dir = std::env::temp_dir()
             .join(format!("talus-signal-{}d-{}", talus::DIM, std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let quiet = |_: talus::output::RunStatus, _: &talus::snapshot::Snapshot| {};
-        let expected = talus::output::run(&scenario(0.18), &dir.join("whole"), &[], quiet).unwrap();
+        let expected = talus::output::run(&scenario(0.18), &dir.join("whole"), &[], &mut []).unwrap();
         // the run folder's scenario.toml is written once the signals are handled, before
         // the deposit settles; a series row once the lift has begun
         let settling = |out: &Path| out.join("scenario.toml").is_file();

@@ -174,9 +174,11 @@ pub(crate) fn simulate(
     };
     let times = &options.render.times;
     let summary = with_engine!(&scenario, |engine, s| {
+        let mut recording = engine::output::Snapshots(on_output);
+        let outputs: &mut [&mut dyn engine::output::Output] = &mut [&mut recording];
         let s = match start {
-            Start::New | Start::Replace => engine::output::run(s, out, times, on_output),
-            Start::Resume => engine::output::resume(s, out, times, on_output),
+            Start::New | Start::Replace => engine::output::run(s, out, times, outputs),
+            Start::Resume => engine::output::resume(s, out, times, outputs),
         }?;
         (s.grains, s.perf.steps, s.perf.wall_s, s.end.state_hash)
     });

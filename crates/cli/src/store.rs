@@ -118,7 +118,7 @@ fn decode(bytes: &[u8]) -> Result<Snapshot> {
 
 /// Writes `bytes` to `path` through a temporary file and a rename, naming the file on failure.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    talus2d::output::write_atomic(path, bytes)
+    talus2d::files::write_atomic(path, bytes)
         .with_context(|| format!("cannot write {}", path.display()))
 }
 

@@ -56,6 +56,19 @@ struct BridgeState {
     formed_at: f64,
 }
 
+/// How the deposit settled.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SettleSummary {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Root-mean-square speed of the grains at the end (m/s).
+    pub rms_speed_m_s: f64,
+    /// Wall-clock time (s).
+    pub wall_s: f64,
+}
+
 /// What a run adds up as it goes, kept so that a resumed run reports the same summary.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunTotals {
@@ -64,7 +77,7 @@ pub struct RunTotals {
     /// Smallest radius at t = 0 (m).
     pub r_min: f64,
     /// How the deposit settled.
-    pub settle: Option<crate::output::SettleSummary>,
+    pub settle: Option<SettleSummary>,
     /// NLGS sweeps over all steps.
     pub iterations: u64,
     /// Largest overlap so far (m), up to the last output interval.
@@ -307,7 +320,7 @@ impl Checkpoint {
     /// Writes the checkpoint to `path` through a temporary file and a rename.
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let bytes = postcard::to_stdvec(self).expect("a checkpoint is plain data");
-        crate::output::write_atomic(path, &bytes).map_err(|cause| CheckpointError::Io {
+        crate::files::write_atomic(path, &bytes).map_err(|cause| CheckpointError::Io {
             path: path.to_owned(),
             cause,
         })

@@ -23,6 +23,7 @@ mod app;
 pub mod capillary;
 pub mod checkpoint;
 pub mod components;
+pub mod files;
 pub mod geometry;
 mod materials;
 pub mod math;
