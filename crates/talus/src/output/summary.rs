@@ -12,6 +12,31 @@ use serde::Serialize;
 use std::hash::Hasher;
 use std::path::{Path, PathBuf};
 
+/// Calls the macro `$then` with the names of the scalar `final.*` values of [`FinalState`],
+/// those an `[expect]` table may check: the one list of them (a test checks it against the
+/// summary's fields).
+macro_rules! with_final_values {
+    ($then:ident) => {
+        $then! {
+            time_s,
+            kinetic_energy_j,
+            angle_left_fit_deg,
+            angle_right_fit_deg,
+            angle_left_extreme_deg,
+            angle_right_extreme_deg,
+            angle_left_flank_deg,
+            angle_right_flank_deg,
+            height_m,
+            packing_fraction,
+            coordination,
+            bridges_per_grain,
+            anisotropy,
+            grains_lost,
+        }
+    };
+}
+pub(crate) use with_final_values;
+
 /// The final state of a run.
 #[derive(Clone, Debug, Serialize)]
 pub struct FinalState {
@@ -191,4 +216,50 @@ pub fn state_hash(app: &App) -> String {
         }
     }
     format!("{:016x}", hasher.finish())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_final_values_are_the_summary_s_scalars() {
+        macro_rules! names {
+            ($($name:ident),* $(,)?) => {
+                [$(stringify!($name)),*]
+            };
+        }
+        let names = with_final_values!(names);
+        let state = FinalState {
+            time_s: 0.0,
+            kinetic_energy_j: 0.0,
+            angle_left_fit_deg: 0.0,
+            angle_right_fit_deg: 0.0,
+            angle_left_extreme_deg: 0.0,
+            angle_right_extreme_deg: 0.0,
+            angle_left_flank_deg: 0.0,
+            angle_right_flank_deg: 0.0,
+            height_m: 0.0,
+            packing_fraction: 0.0,
+            coordination: 0.0,
+            bridges_per_grain: 0.0,
+            anisotropy: 0.0,
+            grains_lost: 0,
+            observables: Observables::default(),
+            state_hash: String::new(),
+        };
+        let json = serde_json::to_value(&state).unwrap();
+        let scalars: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .iter()
+            .filter(|(_, v)| v.is_number())
+            .map(|(k, _)| k.as_str())
+            .collect();
+        let mut expected = names.to_vec();
+        expected.sort_unstable();
+        let mut scalars = scalars;
+        scalars.sort_unstable();
+        assert_eq!(scalars, expected);
+    }
 }

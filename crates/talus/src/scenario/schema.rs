@@ -483,22 +483,7 @@ macro_rules! expectations {
     };
 }
 
-expectations!(
-    time_s,
-    kinetic_energy_j,
-    angle_left_fit_deg,
-    angle_right_fit_deg,
-    angle_left_extreme_deg,
-    angle_right_extreme_deg,
-    angle_left_flank_deg,
-    angle_right_flank_deg,
-    height_m,
-    packing_fraction,
-    coordination,
-    bridges_per_grain,
-    anisotropy,
-    grains_lost,
-);
+crate::output::summary::with_final_values!(expectations);
 
 /// The name of the rule [`Expectations::angles_agree_deg`] among [`Scenario::expectations`]:
 /// its value is 0, the difference of the fitted angles.
