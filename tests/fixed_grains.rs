@@ -19,22 +19,8 @@ in_both_dims! {
     #[test]
     fn a_grain_rests_in_the_hollow_of_two_fixed_grains() {
         let top = R * 3f64.sqrt();
-        let text = format!(
+        let text = scenario_head(1.0, 0.5, -G * UP, 0.0) + &format!(
             r#"
-dim = {dim}
-duration = 1.0
-dt = 1e-4
-output_interval = 0.5
-gravity = {g}
-default_friction = 0.0
-
-[solver]
-tol = 1e-12
-
-[[material]]
-name = "sand"
-density = 2650.0
-
 [[grains]]
 material = "sand"
 fixed = true
@@ -44,8 +30,6 @@ fill = {{ kind = "list", grains = [{{ position = {a}, radius = {R} }}, {{ positi
 material = "sand"
 fill = {{ kind = "list", grains = [{{ position = {c}, radius = {R} }}] }}
 "#,
-            dim = DIM,
-            g = v(0.0, -G),
             a = v(-R, 0.0),
             b = v(R, 0.0),
             c = v(0.0, top + 1e-12),
@@ -80,22 +64,8 @@ fill = {{ kind = "list", grains = [{{ position = {c}, radius = {R} }}] }}
     /// A kinematic grain moving at `V` for 0.05 s, then at rest, towards a free grain 0.1 mm
     /// ahead of it (no gravity, no friction).
     fn pusher() -> String {
-        format!(
+        scenario_head(0.1, 0.05, Vector::ZERO, 0.0) + &format!(
             r#"
-dim = {dim}
-duration = 0.1
-dt = 1e-4
-output_interval = 0.05
-gravity = {g}
-default_friction = 0.0
-
-[solver]
-tol = 1e-12
-
-[[material]]
-name = "sand"
-density = 2650.0
-
 [[grains]]
 material = "sand"
 motion = [{{ start = 0.0, end = 0.05, velocity = {v}, angular_velocity = {w} }}]
@@ -105,8 +75,6 @@ fill = {{ kind = "list", grains = [{{ position = {a}, radius = {R} }}] }}
 material = "sand"
 fill = {{ kind = "list", grains = [{{ position = {b}, radius = {R} }}] }}
 "#,
-            dim = DIM,
-            g = v(0.0, 0.0),
             v = v(V, 0.0),
             w = if DIM == 2 { "3.0".to_string() } else { v(0.0, 3.0) },
             a = v(0.0, 0.0),
@@ -165,19 +133,10 @@ fill = {{ kind = "list", grains = [{{ position = {b}, radius = {R} }}] }}
     fn glue_below_fixes_the_bottom_layer_alone() {
         let up = |h: f64| if DIM == 2 { format!("[{}, {h}]", 4.0 * R) } else { format!("[{}, {}, {h}]", 4.0 * R, 4.0 * R) };
         let low = if DIM == 2 { format!("[{}, 0.0]", -4.0 * R) } else { format!("[{}, {}, 0.0]", -4.0 * R, -4.0 * R) };
-        let text = format!(
+        // tilted by 30 degrees: the upper layers slide off the glued one
+        let gravity = G * (0.5 * Vector::X - 0.75f64.sqrt() * UP);
+        let text = scenario_head(0.1, 0.05, gravity, 0.0) + &format!(
             r#"
-dim = {dim}
-duration = 0.1
-dt = 1e-4
-output_interval = 0.05
-gravity = {g}
-default_friction = 0.0
-
-[[material]]
-name = "sand"
-density = 2650.0
-
 [[wall]]
 material = "sand"
 shape = {{ kind = "plane", point = {o}, normal = {n} }}
@@ -187,9 +146,6 @@ material = "sand"
 glue_below = {glue}
 fill = {{ kind = "lattice", min = {low}, max = {high}, radius = {R}, spacing = {s} }}
 "#,
-            dim = DIM,
-            // tilted by 30 degrees: the upper layers slide off the glued one
-            g = v(0.5 * G, -0.75f64.sqrt() * G),
             o = v(0.0, 0.0),
             n = v(0.0, 1.0),
             glue = 1.5 * R,

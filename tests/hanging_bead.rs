@@ -19,25 +19,11 @@ in_both_dims! {
     /// The scenario: the fixed wet grain at 10 mm, the wet bead 0.1 mm under it; `bead` is
     /// the bead's set's last line.
     fn scenario(bead: &str) -> talus::App {
-        let text = format!(
+        let text = scenario_head(0.1, 0.05, -G * UP, 0.4) + &format!(
             r#"
-dim = {dim}
-duration = 0.1
-dt = 1e-4
-output_interval = 0.05
-gravity = {g}
-default_friction = 0.4
-
-[solver]
-tol = 1e-12
-
 [capillary]
 surface_tension = 0.0728
 volume = {{ water_content = 0.01 }}
-
-[[material]]
-name = "sand"
-density = 2650.0
 
 [[grains]]
 material = "sand"
@@ -51,8 +37,6 @@ wet = true
 fill = {{ kind = "list", grains = [{{ position = {below}, radius = {R} }}] }}
 {bead}
 "#,
-            dim = DIM,
-            g = v(-G),
             above = v(0.01),
             below = v(0.01 - 2.0 * R - 1e-4),
         );

@@ -16,22 +16,8 @@ in_both_dims! {
 
     #[test]
     fn a_grain_rests_in_a_hollow_of_the_rough_floor() {
-        let text = format!(
+        let text = scenario_head(0.3, 0.1, -G * UP, 0.0) + &format!(
             r#"
-dim = {dim}
-duration = 0.3
-dt = 1e-4
-output_interval = 0.1
-gravity = {g}
-default_friction = 0.0
-
-[solver]
-tol = 1e-12
-
-[[material]]
-name = "sand"
-density = 2650.0
-
 [[material]]
 name = "floor"
 density = 2650.0
@@ -45,8 +31,6 @@ rough_floor = {{ radius = [{R}, {R}] }}
 material = "sand"
 fill = {{ kind = "list", grains = [{{ position = {drop}, radius = {R} }}] }}
 "#,
-            dim = DIM,
-            g = v(0.0, -G),
             c = v(0.0, -R),
             h = v(5.0 * R, R),
             drop = v(-R, 3.0 * R),

@@ -227,3 +227,22 @@ fn down_the_incline(app: &mut App, grain: talus::hecs::Entity, radius: f64, step
 fn relative(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
+
+/// A vector as a scenario file writes it.
+#[allow(dead_code)]
+fn toml_vector(v: Vector) -> String {
+    format!("{:?}", v.to_array())
+}
+
+/// The top of a scenario file of this dimension: `duration` s at steps of 0.1 ms, an output
+/// every `interval` s, `gravity`, friction `mu` between every pair, a solve to 1e-12, and
+/// the material `sand` (quartz). The tables of the scene follow it.
+#[allow(dead_code)]
+fn scenario_head(duration: f64, interval: f64, gravity: Vector, mu: f64) -> String {
+    format!(
+        "dim = {DIM}\nduration = {duration}\ndt = 1e-4\noutput_interval = {interval}\n\
+         gravity = {}\ndefault_friction = {mu}\n\n[solver]\ntol = 1e-12\n\n\
+         [[material]]\nname = \"sand\"\ndensity = 2650.0\n",
+        toml_vector(gravity)
+    )
+}

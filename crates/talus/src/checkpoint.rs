@@ -5,7 +5,7 @@
 use crate::app::App;
 use crate::components::{
     AngularVelocity, BodyId, Bridge, Fixed, Grain, GrainBundle, GrainQuery, Orientation, Origin,
-    Position, RotationLocked, Velocity, Wall, Wet,
+    Position, RotationLocked, Velocity, Wall, WallQuery, Wet,
 };
 use crate::math::{AngVector, DIM, Rotation, Vector};
 use crate::measure::Observables;
@@ -161,21 +161,14 @@ impl Checkpoint {
             .collect();
         grains.sort_by_key(|g| g.id);
         let mut walls: Vec<WallState> = world
-            .query::<(
-                &BodyId,
-                &Wall,
-                &Position,
-                &Orientation,
-                &Velocity,
-                &AngularVelocity,
-            )>()
+            .query::<WallQuery>()
             .iter()
-            .map(|(id, _, x, q, v, w)| WallState {
-                id: id.0,
-                position: x.0,
-                orientation: q.0,
-                velocity: v.0,
-                angular_velocity: w.0,
+            .map(|w| WallState {
+                id: w.id.0,
+                position: w.position.0,
+                orientation: w.orientation.0,
+                velocity: w.velocity.0,
+                angular_velocity: w.angular_velocity.0,
             })
             .collect();
         walls.sort_by_key(|w| w.id);

@@ -3,7 +3,7 @@
 //! Grains and walls share [`BodyId`], [`Position`], [`Orientation`], [`Velocity`] and
 //! [`AngularVelocity`]; a grain's velocity is integrated, a wall's is prescribed (walls are
 //! kinematic: infinite mass). A grain's set is [`GrainBundle`], a wall's [`WallBundle`], and
-//! [`GrainQuery`] reads a grain whole: each set is spelt here once.
+//! [`GrainQuery`] and [`WallQuery`] read them whole: each set is spelt here once.
 
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;
@@ -156,6 +156,26 @@ pub struct GrainQuery<'a> {
     pub fixed: Option<&'a Fixed>,
     /// A kinematic grain's motion.
     pub motion: Option<&'a crate::systems::Motion>,
+}
+
+/// A wall read whole: its [`WallBundle`], for the solver's arrays, the snapshots and the
+/// checkpoints.
+#[derive(hecs::Query)]
+pub struct WallQuery<'a> {
+    /// The entity.
+    pub entity: hecs::Entity,
+    /// Stable id.
+    pub id: &'a BodyId,
+    /// Shape and material.
+    pub wall: &'a Wall,
+    /// Origin of its frame.
+    pub position: &'a Position,
+    /// Orientation of its frame.
+    pub orientation: &'a Orientation,
+    /// Velocity (prescribed).
+    pub velocity: &'a Velocity,
+    /// Angular velocity (prescribed).
+    pub angular_velocity: &'a AngularVelocity,
 }
 
 impl Bridge {

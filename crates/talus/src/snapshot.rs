@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use crate::app::App;
-use crate::components::{BodyId, Bridge, GrainQuery, Orientation, Position, Velocity, Wall};
+use crate::components::{Bridge, GrainQuery, WallQuery};
 use crate::math::{DIM, Vector, pose, to_xyz};
 use crate::measure::{
     ContactSample, MeasureParams, Observables, WALL, bridge_sample, force_threshold, observe,
@@ -35,14 +35,13 @@ pub fn capture(app: &App) -> Snapshot {
         .collect();
     grains.sort_by_key(|g| g.id);
     let mut walls: Vec<WallState> = world
-        .query::<(&BodyId, &Wall, &Position, &Orientation, &Velocity)>()
+        .query::<WallQuery>()
         .iter()
-        .map(|(id, wall, x, q, v)| WallState {
-            id: id.0,
-            velocity: to_xyz(v.0),
-            outline: wall
-                .shape
-                .outline(&pose(x.0, q.0), WALL_REACH)
+        .map(|w| WallState {
+            id: w.id.0,
+            velocity: to_xyz(w.velocity.0),
+            outline: (w.wall.shape)
+                .outline(&pose(w.position.0, w.orientation.0), WALL_REACH)
                 .into_iter()
                 .map(|[a, b]| [to_xyz(a), to_xyz(b)])
                 .collect(),

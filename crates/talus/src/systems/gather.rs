@@ -2,13 +2,11 @@
 //! that every later system (the broad phase, the bridges, the solve, the measurement) reads
 //! the world as it is after the systems that move or remove bodies.
 
-use crate::components::{
-    AngularVelocity, BodyId, GrainQuery, Orientation, Position, Velocity, Wall,
-};
+use crate::components::{GrainQuery, WallQuery};
 use crate::math::pose;
 use crate::resources::Resources;
 use crate::solver::BodyVelocity;
-use hecs::{Entity, World};
+use hecs::World;
 
 /// Fills `res.bodies` from the world: the grains sorted by [`BodyId`], then the walls.
 pub fn gather(world: &mut World, res: &mut Resources) {
@@ -40,30 +38,23 @@ pub fn gather(world: &mut World, res: &mut Resources) {
     }
     bodies.grains = bodies.x.len();
 
-    let mut walls: Vec<_> = world
-        .query::<(
-            Entity,
-            &BodyId,
-            &Wall,
-            &Position,
-            &Orientation,
-            &Velocity,
-            &AngularVelocity,
-        )>()
-        .iter()
-        .map(|(e, id, wall, x, q, v, w)| (*id, e, wall.clone(), x.0, q.0, v.0, w.0))
-        .collect();
-    walls.sort_unstable_by_key(|w| w.0);
-    for (id, entity, wall, x, q, v, w) in walls {
-        bodies.entity.push(entity);
-        bodies.id.push(id.0);
+    let mut query = world.query::<WallQuery>();
+    let mut walls: Vec<WallQuery> = query.iter().collect();
+    walls.sort_unstable_by_key(|w| *w.id);
+    for w in walls {
+        let (x, q) = (w.position.0, w.orientation.0);
+        bodies.entity.push(w.entity);
+        bodies.id.push(w.id.0);
         bodies.x.push(x);
         bodies.q.push(q);
-        bodies.vel.push(BodyVelocity { v, w });
+        bodies.vel.push(BodyVelocity {
+            v: w.velocity.0,
+            w: w.angular_velocity.0,
+        });
         bodies.radius.push(0.0);
         bodies.inv_mass.push(0.0);
         bodies.inv_inertia.push(0.0);
-        bodies.material.push(wall.material);
-        bodies.walls.push((wall.shape, pose(x, q)));
+        bodies.material.push(w.wall.material);
+        bodies.walls.push((w.wall.shape.clone(), pose(x, q)));
     }
 }
