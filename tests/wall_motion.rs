@@ -52,7 +52,7 @@ fn wall_after(app: &mut talus2d::App, steps: usize) -> Option<(talus2d::Vector, 
         &talus2d::Wall,
         &talus2d::Position,
         &talus2d::Orientation,
-        &talus2d::systems::Motion,
+        &talus2d::Motion,
     )>();
     walls.iter().next().map(|(_, x, q, _)| (x.0, q.0))
 }

@@ -125,7 +125,7 @@ impl Scenario {
         }
         Ok(with_engine!(self, |engine, s| {
             let params = s.params()?;
-            let input = engine::snapshot::MeasureInput::new(snapshot, params.gravity.length());
+            let input = engine::measure::MeasureInput::new(snapshot, params.gravity.length());
             let observables = input.observe(&params.measure);
             Observed {
                 columns: observables.columns(),

@@ -144,7 +144,7 @@ pub fn flank_slopes(
         use engine::math::to_xyz;
         use engine::measure;
         let params = s.params()?;
-        let input = engine::snapshot::MeasureInput::new(snapshot, params.gravity.length());
+        let input = engine::measure::MeasureInput::new(snapshot, params.gravity.length());
         let flanks = measure::flanks(
             &input.positions,
             &input.radii,

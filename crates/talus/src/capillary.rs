@@ -11,7 +11,7 @@
 //!
 //! The published law has `e = -1/2`; the paper prints `e = +1/2`. They agree for equal radii.
 
-use crate::params::Invalid;
+use crate::invalid::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// Density of water (kg/m^3), to turn a water content (a mass ratio) into a volume.

@@ -3,6 +3,7 @@
 //! scenario; everything that changes during a run is here, down to the warm-start impulses.
 
 use crate::app::App;
+use crate::components::Motion;
 use crate::components::{
     AngularVelocity, BodyId, Bridge, Fixed, Grain, GrainBundle, GrainQuery, Orientation, Origin,
     Position, RotationLocked, Velocity, Wall, WallQuery, Wet,
@@ -11,7 +12,6 @@ use crate::math::{AngVector, DIM, Rotation, Vector};
 use crate::measure::Observables;
 use crate::resources::Clock;
 use crate::solver::{ContactKey, Impulse};
-use crate::systems::Motion;
 use hecs::Entity;
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -7,7 +7,7 @@
 
 use crate::geometry::WallShape;
 use crate::materials::MaterialId;
-use crate::math::{AngVector, Rotation, Vector};
+use crate::math::{ANG_ZERO, AngVector, Rotation, Vector};
 
 /// A stable identifier of a grain or a wall: it orders the solver's sweeps and keys the warm
 /// start, so that a run rebuilt from a snapshot proceeds exactly as the original.
@@ -53,7 +53,7 @@ pub struct Grain {
 pub struct RotationLocked;
 
 /// Marks a fixed grain: infinite mass and inertia, no gravity, moved by nothing but its
-/// prescribed [`crate::systems::Motion`] if it has one (a kinematic grain); it holds the grains
+/// prescribed [`Motion`] if it has one (a kinematic grain); it holds the grains
 /// that touch it as a wall does (a glued floor, a bead to hang others from).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Fixed;
@@ -90,6 +90,61 @@ pub struct Bridge {
     pub formed_at: f64,
 }
 
+/// A piece of a wall's prescribed motion: from `start` to `end` (s) the wall moves at
+/// `velocity` and turns at `angular_velocity` about its origin.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MotionPiece {
+    /// Time the piece starts (s).
+    pub start: f64,
+    /// Time it ends (s); infinite for a motion that goes on.
+    pub end: f64,
+    /// Velocity (m/s).
+    pub velocity: Vector,
+    /// Angular velocity about the wall's origin (rad/s).
+    pub angular_velocity: AngVector,
+}
+
+/// A wall's or a kinematic grain's prescribed motion: its pieces, in time order and apart
+/// (the body is at rest outside them), and when it is removed: at `remove_at`, and, for a
+/// wall with `remove_when_clear`, once its bottom edge clears every grain (the lifted
+/// enclosure of the conical-pile test). The body stands still while the deposit settles. A
+/// grain with a motion is also [`Fixed`]: contacts do not move it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Motion {
+    /// The pieces.
+    pub pieces: Vec<MotionPiece>,
+    /// Time (s) the wall is removed at, if any.
+    pub remove_at: Option<f64>,
+    /// Whether the wall is removed once its bottom edge clears every grain.
+    pub remove_when_clear: bool,
+}
+
+impl Motion {
+    /// A constant lift at `velocity` from `start` on, removed once the wall clears the grains.
+    pub fn lift(velocity: Vector, start: f64) -> Motion {
+        Motion {
+            pieces: vec![MotionPiece {
+                start,
+                end: f64::INFINITY,
+                velocity,
+                angular_velocity: ANG_ZERO,
+            }],
+            remove_at: None,
+            remove_when_clear: true,
+        }
+    }
+
+    /// The velocity and angular velocity at time `t` (s).
+    pub fn at(&self, t: f64) -> (Vector, AngVector) {
+        self.pieces
+            .iter()
+            .find(|p| p.start <= t && t < p.end)
+            .map_or((Vector::ZERO, ANG_ZERO), |p| {
+                (p.velocity, p.angular_velocity)
+            })
+    }
+}
+
 /// The components every grain has: what [`crate::App::spawn_grain`] and a checkpoint's
 /// restore spawn (markers such as [`Wet`] or [`Fixed`] are added to it).
 #[derive(Clone, Debug, hecs::Bundle)]
@@ -111,7 +166,7 @@ pub struct GrainBundle {
 }
 
 /// The components every wall has: what [`crate::App::spawn_wall`] spawns (a
-/// [`crate::systems::Motion`] is added to a moving one).
+/// [`Motion`] is added to a moving one).
 #[derive(Clone, Debug, hecs::Bundle)]
 pub struct WallBundle {
     /// Stable id.
@@ -155,7 +210,7 @@ pub struct GrainQuery<'a> {
     /// Whether it is fixed.
     pub fixed: Option<&'a Fixed>,
     /// A kinematic grain's motion.
-    pub motion: Option<&'a crate::systems::Motion>,
+    pub motion: Option<&'a Motion>,
 }
 
 /// A wall read whole: its [`WallBundle`], for the solver's arrays, the snapshots and the

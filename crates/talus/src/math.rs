@@ -207,3 +207,19 @@ pub(crate) fn uniform_sequence(mut seed: u64) -> impl FnMut() -> f64 {
         (seed >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// "N components", N the build's dimension.
+pub(crate) const COMPONENTS: &str = if DIM == 2 {
+    "2 components"
+} else {
+    "3 components"
+};
+
+/// A vector of exactly [`DIM`] components (glam's own reader ignores any beyond them).
+pub(crate) fn vector<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vector, D::Error> {
+    let v = <Vec<f64> as serde::Deserialize>::deserialize(d)?;
+    if v.len() != DIM {
+        return Err(serde::de::Error::invalid_length(v.len(), &COMPONENTS));
+    }
+    Ok(Vector::from_slice(&v))
+}

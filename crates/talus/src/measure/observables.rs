@@ -4,8 +4,8 @@ use super::{
     ContactSample, DEFAULT_SECTORS, Flank, bulk_packing_fraction, coordination, fabrics, flanks,
     force_stats, pile_geometry, pile_grains, probe_packing_fraction, repose_angles,
 };
+use crate::invalid::Invalid;
 use crate::math::{UP, Vector, radial};
-use crate::params::Invalid;
 use serde::{Deserialize, Serialize};
 
 /// How the pile is measured.

@@ -356,7 +356,7 @@ fn run_from(
         // the state the experiment starts from, measured as `talus measure` measures its
         // snapshot: the rows before the first measurement interval hold it, not zeros
         let gravity = app.resources.params.gravity.length();
-        let measured = snapshot::MeasureInput::new(&snapshot::capture(&app), gravity);
+        let measured = crate::measure::MeasureInput::new(&snapshot::capture(&app), gravity);
         app.resources.observables = measured.observe(&app.resources.params.measure);
     }
     let own: &mut [&mut dyn Output] = &mut [&mut series, &mut checkpoints, &mut summary_json];

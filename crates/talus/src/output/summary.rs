@@ -12,31 +12,6 @@ use serde::Serialize;
 use std::hash::Hasher;
 use std::path::{Path, PathBuf};
 
-/// Calls the macro `$then` with the names of the scalar `final.*` values of [`FinalState`],
-/// those an `[expect]` table may check: the one list of them (a test checks it against the
-/// summary's fields).
-macro_rules! with_final_values {
-    ($then:ident) => {
-        $then! {
-            time_s,
-            kinetic_energy_j,
-            angle_left_fit_deg,
-            angle_right_fit_deg,
-            angle_left_extreme_deg,
-            angle_right_extreme_deg,
-            angle_left_flank_deg,
-            angle_right_flank_deg,
-            height_m,
-            packing_fraction,
-            coordination,
-            bridges_per_grain,
-            anisotropy,
-            grains_lost,
-        }
-    };
-}
-pub(crate) use with_final_values;
-
 /// The final state of a run.
 #[derive(Clone, Debug, Serialize)]
 pub struct FinalState {
@@ -229,7 +204,7 @@ mod tests {
                 [$(stringify!($name)),*]
             };
         }
-        let names = with_final_values!(names);
+        let names = crate::scenario::with_final_values!(names);
         let state = FinalState {
             time_s: 0.0,
             kinetic_energy_j: 0.0,

@@ -2,11 +2,11 @@
 
 use super::*;
 use crate::app::{App, GrainSpec};
+use crate::components::Motion;
 use crate::components::{AngularVelocity, BodyId, Bridge, Fixed, Grain, RotationLocked};
 use crate::geometry::CellGrid;
 use crate::math::{ANG_ZERO, AngVector, DIM, UP, Vector, ang_norm2, height};
 use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
-use crate::systems::Motion;
 use hecs::Entity;
 
 impl Scenario {

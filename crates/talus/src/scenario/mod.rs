@@ -14,14 +14,16 @@ mod schema;
 mod settings;
 mod walls;
 
-pub(crate) use schema::vector;
+#[cfg(test)]
+pub(crate) use schema::with_final_values;
 pub use schema::*;
 use schema::{default_gravity, default_seed};
 
 use crate::capillary::CapillaryParams;
-use crate::math::Vector;
+use crate::invalid::Invalid;
+use crate::math::{Vector, vector};
 use crate::measure::MeasureParams;
-use crate::params::{Domain, Invalid, MassModel, SettleParams, SolverParams};
+use crate::params::{Domain, MassModel, SettleParams, SolverParams};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 

@@ -1,24 +1,8 @@
 //! The schema of a scenario file: the types it is read into, each key checked by the parser.
 
-use crate::math::{AngVector, DIM, Vector};
+use crate::math::{AngVector, COMPONENTS, DIM, Vector, vector};
 use crate::params::Params;
 use serde::Deserialize;
-
-/// "N components", N the build's dimension.
-const COMPONENTS: &str = if DIM == 2 {
-    "2 components"
-} else {
-    "3 components"
-};
-
-/// A vector of exactly [`DIM`] components (glam's own reader ignores any beyond them).
-pub(crate) fn vector<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vector, D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    if v.len() != DIM {
-        return Err(serde::de::Error::invalid_length(v.len(), &COMPONENTS));
-    }
-    Ok(Vector::from_slice(&v))
-}
 
 /// An angular velocity: a number in 2D (rad/s, counter-clockwise), a vector of 3 components
 /// in 3D (rad/s).
@@ -483,7 +467,33 @@ macro_rules! expectations {
     };
 }
 
-crate::output::summary::with_final_values!(expectations);
+/// Calls the macro `$then` with the names of the scalar `final.*` values of `summary.json`
+/// (`output::FinalState`), those an `[expect]` table may check: the one list of them (a test
+/// of `output::summary` checks it against the summary's fields).
+macro_rules! with_final_values {
+    ($then:ident) => {
+        $then! {
+            time_s,
+            kinetic_energy_j,
+            angle_left_fit_deg,
+            angle_right_fit_deg,
+            angle_left_extreme_deg,
+            angle_right_extreme_deg,
+            angle_left_flank_deg,
+            angle_right_flank_deg,
+            height_m,
+            packing_fraction,
+            coordination,
+            bridges_per_grain,
+            anisotropy,
+            grains_lost,
+        }
+    };
+}
+#[cfg(test)]
+pub(crate) use with_final_values;
+
+with_final_values!(expectations);
 
 /// The name of the rule [`Expectations::angles_agree_deg`] among [`Scenario::expectations`]:
 /// its value is 0, the difference of the fitted angles.

@@ -4,10 +4,10 @@ use super::grains::Placed;
 use super::*;
 use crate::app::{App, GrainSpec};
 use crate::components::Fixed;
+use crate::components::{Motion, MotionPiece};
 use crate::geometry::WallShape;
 use crate::math::{DIM, IDENTITY, Vector, ang_norm2, parry, pose};
 use crate::scenes::rough_layer;
-use crate::systems::{Motion, MotionPiece};
 
 impl Scenario {
     pub(super) fn spawn_wall(

@@ -2,9 +2,8 @@
 
 use crate::components::{AngularVelocity, Bridge, Fixed, Grain, Position, Velocity};
 use crate::math::{Vector, ang_norm2};
-use crate::measure::{ContactSample, Observables, WALL};
+use crate::measure::{ContactSample, MeasureInput, MeasuredGrain, Observables, WALL};
 use crate::resources::Resources;
-use crate::snapshot::{MeasureInput, MeasuredGrain};
 use hecs::World;
 
 /// Records the grains' kinetic energy (translation and rotation) every step, and every

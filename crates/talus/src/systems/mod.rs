@@ -15,4 +15,5 @@ pub use gather::gather;
 pub use lost_grains::lost_grains;
 pub use measure::{measure, observables};
 pub use nscd_solve::nscd_solve;
-pub use wall_lift::{Motion, MotionPiece, wall_lift};
+
+pub use wall_lift::wall_lift;

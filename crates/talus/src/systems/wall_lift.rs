@@ -1,64 +1,9 @@
 //! `wall_lift`: the prescribed motion of kinematic walls and grains.
 
-use crate::components::{AngularVelocity, Grain, Orientation, Position, Velocity, Wall};
-use crate::math::{ANG_ZERO, AngVector, Vector, height, pose};
+use crate::components::{AngularVelocity, Grain, Motion, Orientation, Position, Velocity, Wall};
+use crate::math::{ANG_ZERO, Vector, height, pose};
 use crate::resources::Resources;
 use hecs::{Entity, World};
-
-/// A piece of a wall's prescribed motion: from `start` to `end` (s) the wall moves at
-/// `velocity` and turns at `angular_velocity` about its origin.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct MotionPiece {
-    /// Time the piece starts (s).
-    pub start: f64,
-    /// Time it ends (s); infinite for a motion that goes on.
-    pub end: f64,
-    /// Velocity (m/s).
-    pub velocity: Vector,
-    /// Angular velocity about the wall's origin (rad/s).
-    pub angular_velocity: AngVector,
-}
-
-/// A wall's or a kinematic grain's prescribed motion: its pieces, in time order and apart
-/// (the body is at rest outside them), and when it is removed: at `remove_at`, and, for a
-/// wall with `remove_when_clear`, once its bottom edge clears every grain (the lifted
-/// enclosure of the conical-pile test). The body stands still while the deposit settles. A
-/// grain with a motion is also [`crate::components::Fixed`]: contacts do not move it.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Motion {
-    /// The pieces.
-    pub pieces: Vec<MotionPiece>,
-    /// Time (s) the wall is removed at, if any.
-    pub remove_at: Option<f64>,
-    /// Whether the wall is removed once its bottom edge clears every grain.
-    pub remove_when_clear: bool,
-}
-
-impl Motion {
-    /// A constant lift at `velocity` from `start` on, removed once the wall clears the grains.
-    pub fn lift(velocity: Vector, start: f64) -> Motion {
-        Motion {
-            pieces: vec![MotionPiece {
-                start,
-                end: f64::INFINITY,
-                velocity,
-                angular_velocity: ANG_ZERO,
-            }],
-            remove_at: None,
-            remove_when_clear: true,
-        }
-    }
-
-    /// The velocity and angular velocity at time `t` (s).
-    pub fn at(&self, t: f64) -> (Vector, AngVector) {
-        self.pieces
-            .iter()
-            .find(|p| p.start <= t && t < p.end)
-            .map_or((Vector::ZERO, ANG_ZERO), |p| {
-                (p.velocity, p.angular_velocity)
-            })
-    }
-}
 
 /// Sets the velocities of the walls and grains with a [`Motion`] for this step (none while the
 /// deposit settles) and despawns those it removes. Their positions and orientations are
@@ -107,6 +52,7 @@ pub fn wall_lift(world: &mut World, res: &mut Resources) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::components::MotionPiece;
 
     #[test]
     fn a_motion_is_its_piece_at_each_time_and_rest_between_them() {
