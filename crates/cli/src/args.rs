@@ -6,7 +6,7 @@ use anyhow::{Result, bail};
 use clap::{Args, Parser, Subcommand};
 
 use crate::frames::{ColorMode, FrameStyle, View};
-use crate::*;
+use crate::{bench, figures, store, sweep};
 
 /// The scenario `talus` runs when given no command: the quick 2D dry pile.
 pub(crate) const DEFAULT_SCENARIO: (&str, &str) = (

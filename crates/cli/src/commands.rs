@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::Parser;
 
-use crate::args::*;
-use crate::run::*;
-use crate::shared::*;
-use crate::*;
+use crate::args::{Cli, Command, DEFAULT_SCENARIO, RunOptions};
+use crate::run::{Outputs, Start, render_run, run_data, run_scenario};
+use crate::shared::{default_out, folder_of, read};
+use crate::{bench, check, converge, measure, store, sweep};
 
 /// The exit status of a failed command: 128 plus the signal's number for a run a signal
 /// stopped (130 for SIGINT, 143 for SIGTERM), else 2.

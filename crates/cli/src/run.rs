@@ -8,12 +8,12 @@ use anyhow::{Context, Result, bail};
 use talus_render::{RenderError, Renderer};
 use talus_snapshot::{RunStatus, Snapshot};
 
-use crate::args::*;
+use crate::args::{RenderOptions, RunOptions};
 use crate::engine::{Scenario, with_engine};
 use crate::frames::{FrameStyle, Framing};
-use crate::shared::*;
+use crate::shared::progress_bar;
 use crate::store::Stored;
-use crate::*;
+use crate::{figures, frames, measure, movie, store, vtk};
 
 /// What was drawn into a run folder.
 #[derive(Clone, Debug, Default, PartialEq)]
