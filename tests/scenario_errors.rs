@@ -480,6 +480,15 @@ fn a_rough_floor_is_refused_off_a_box_or_under_a_grain() {
     let error = error_of(plane, &under);
     assert_names(&error, "grains[0].fill.grains[0]");
     assert!(error.contains("wall[0].rough_floor's grain"), "{error}");
+    // a second floor whose layer meets the first's
+    let lined = format!("{floor}\n{}", rough("[0.0003, 0.0003]"));
+    let twice = format!("{lined}\n\n[[wall]]\nmaterial = \"sand\"\n{lined}");
+    let error = error_of(plane, &twice);
+    assert_names(&error, "wall[1].rough_floor");
+    assert!(
+        error.contains("overlaps wall[0].rough_floor's grain"),
+        "{error}"
+    );
 }
 
 #[test]

@@ -6,7 +6,7 @@ use crate::components::Motion;
 use crate::components::{AngularVelocity, BodyId, Bridge, Fixed, Grain, RotationLocked};
 use crate::geometry::CellGrid;
 use crate::math::{ANG_ZERO, AngVector, DIM, UP, Vector, ang_norm2, height};
-use crate::scenes::{Enclosure, Region, deposit, lattice_fill, random_fill};
+use crate::scenes::{Enclosure, Region, deposit, lattice_fill, lattice_sites, random_fill};
 use hecs::Entity;
 
 impl Scenario {
@@ -459,11 +459,7 @@ impl Scenario {
                         self.error(format!("{key}.spacing"), "must be at least the diameter")
                     );
                 }
-                // counted before the lattice is laid out: a box of a million spacings a side
-                // would not fit in memory
-                let sites: f64 = (0..DIM)
-                    .map(|d| ((region.max[d] - region.min[d]) / spacing).floor() + 1.0)
-                    .product();
+                let sites = lattice_sites(region, *spacing);
                 if sites > MAX_GRAINS as f64 {
                     return Err(self.error(
                         format!("{key}.spacing"),

@@ -7,7 +7,7 @@ use crate::components::Fixed;
 use crate::components::{Motion, MotionPiece};
 use crate::geometry::WallShape;
 use crate::math::{DIM, IDENTITY, Vector, ang_norm2, parry, pose};
-use crate::scenes::rough_layer;
+use crate::scenes::{Region, lattice_sites, rough_layer};
 
 impl Scenario {
     pub(super) fn spawn_wall(
@@ -109,9 +109,8 @@ impl Scenario {
         let [r_min, r_max] = rough.radius;
         let (mut min, max) = (*center - *half_extents, *center + *half_extents);
         min[DIM - 1] = max[DIM - 1];
-        // counted before they are laid out, as a lattice fill's
-        let count = (0..DIM - 1).fold(1.0, |n, d| n * ((max[d] - min[d]) / (2.0 * r_max)).floor());
-        if count > MAX_GRAINS as f64 {
+        // the top face: a lattice of one layer, counted before it is laid out
+        if lattice_sites(Region { min, max }, 2.0 * r_max) > MAX_GRAINS as f64 {
             return Err(self.error(
                 format!("{key}.radius"),
                 format!("more than {MAX_GRAINS} grains ({MAX_GRAINS_WHY})"),
@@ -129,6 +128,10 @@ impl Scenario {
         }
         for (g, (position, radius)) in layer.into_iter().enumerate() {
             self.check_walls(app, &key, position, radius)?;
+            if let Some(other) = placed.overlapping(position, radius) {
+                let at = format!("the grain at {position} (radius {radius}) overlaps {other}");
+                return Err(self.error(key, at));
+            }
             placed.add(position, radius, format!("{key}'s grain {g}"));
             let grain = app.spawn_grain(GrainSpec {
                 position,

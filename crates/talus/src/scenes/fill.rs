@@ -93,6 +93,15 @@ pub fn random_fill(
     Ok(placed)
 }
 
+/// The sites of a lattice of `spacing` in `region`: at least as many as [`lattice_fill`] lays
+/// out there, counted before anything is laid out (a box of a million spacings a side would
+/// not fit in memory).
+pub fn lattice_sites(region: Region, spacing: f64) -> f64 {
+    (0..DIM)
+        .map(|d| ((region.max[d] - region.min[d]) / spacing).floor() + 1.0)
+        .product()
+}
+
 /// Grains of `radius` on a square (2D) or simple cubic (3D) lattice of `spacing` filling
 /// `region`, the first grain touching the lower corner.
 pub fn lattice_fill(region: Region, radius: f64, spacing: f64) -> Vec<(Vector, f64)> {

@@ -26,7 +26,7 @@ pub fn measure(world: &mut World, res: &mut Resources) {
     }
 }
 
-/// The observables of the grains gathered by this step's broad phase, the fixed ones left out
+/// The observables of the grains `gather` copied this step, the fixed ones left out
 /// as part of the scene.
 pub fn observables(world: &World, res: &Resources) -> Observables {
     let bodies = &res.bodies;

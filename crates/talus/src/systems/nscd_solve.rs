@@ -1,5 +1,5 @@
 //! `nscd_solve`: the contact dynamics' Moreau–Jean step (`solver::step`, `model.md` sections
-//! 2–4) on the bodies `broad_phase` gathered, written back to the world.
+//! 2–4) on the bodies `gather` copied, written back to the world.
 
 use crate::components::{AngularVelocity, Orientation, Position, Velocity};
 use crate::resources::Resources;
