@@ -1,4 +1,5 @@
-//! `talus bench`: the standard scenarios timed, with nothing written but their table.
+//! `talus bench`: the standard scenarios timed, each a run of the library's run loop in its
+//! folder beside the table (`out/<case>/`, as `talus run --no-render` writes it).
 //!
 //! A case is the paper's dry preset of its dimension (`paper-2d-dry`, `paper-3d-dry`) with
 //! `N` grains: the enclosure, the floor and the domain scaled by `(N / 20 000)^(1/dim)`, so
@@ -9,7 +10,7 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
 use toml::Value;
@@ -222,106 +223,200 @@ pub struct Rest {
 
 /// Runs `case`, its lift lasting `duration` (s, default the preset's 4 s) after `rest`
 /// seconds with the walls held (none if 0), after writing its scenario to
-/// `out/<case>.toml`.
+/// `out/<case>.toml`; the run is the library's ([`output::run`](talus2d::output::run)), its
+/// folder `out/<case>/`, with a [`Meter`] on each of its steps.
 pub fn time(case: Case, duration: Option<f64>, rest: f64, out: &Path) -> Result<Timing> {
     let (text, width_m) = case.scenario(duration, rest)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let path = out.join(format!("{}.toml", case.name()));
     std::fs::write(&path, &text).with_context(|| format!("cannot write {}", path.display()))?;
     let scenario = Scenario::parse(&path, &text)?;
-    let (path, rest_s) = (path.as_path(), rest);
-    let timing = with_engine!(&scenario, |engine, s| {
-        let mut app = s.build()?;
-        let bar = crate::shared::progress_bar(
-            (s.duration / app.resources.params.dt).round() as u64,
-            "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
-        );
-        let started = Instant::now();
-        if let Some(settle) = &s.settle {
-            app.settle(settle, |app| {
-                let time = app.resources.clock.time;
-                bar.set_message(format!("{}: settling, {time:.3} s", path.display()));
-            })
-            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let (label, rundir) = (path.display().to_string(), out.join(case.name()));
+    let (meter, settle_s, dt) = with_engine!(&scenario, |engine, s| {
+        use engine::output::{Moment, Output, RunError};
+
+        /// The case's [`Meter`] and progress bar, on the engine's run.
+        struct Glue<'a> {
+            meter: Meter,
+            bar: indicatif::ProgressBar,
+            label: &'a str,
         }
-        let settle_s = started.elapsed().as_secs_f64();
-        let r_min = engine::output::smallest_radius(&app);
-        let dt = app.resources.params.dt;
-        let rest = (rest_s > 0.0).then(|| {
-            bar.set_message(format!("{}: at rest", path.display()));
-            let mass: f64 = app
-                .world
-                .query::<&engine::Grain>()
-                .iter()
-                .map(|g| g.mass)
-                .sum();
-            let rest_steps = (rest_s / dt).round() as u64;
-            let mut energy = 0.0;
-            while app.resources.clock.step < rest_steps {
-                app.step();
-                if 2 * app.resources.clock.step > rest_steps {
-                    energy += app.resources.stats.kinetic_energy;
+
+        impl Output for Glue<'_> {
+            fn on_output(&mut self, moment: &Moment) -> Result<(), RunError> {
+                let (app, status) = (moment.app, moment.status);
+                if status.settling {
+                    let message = format!("{}: settling, {:.3} s", self.label, status.time);
+                    self.bar.set_message(message);
+                } else if status.steps == 0 {
+                    self.bar
+                        .set_message(format!("{}: the experiment", self.label));
+                    let mut grains = app.world.query::<&engine::Grain>();
+                    let mass = grains.iter().map(|g| g.mass).sum();
+                    let solve = solve_time(&app.resources.profile.systems);
+                    self.meter.start(mass, moment.totals.r_min, solve);
                 }
-                bar.inc(1);
+                Ok(())
             }
-            let moved = app
-                .world
-                .query::<(&engine::Position, &engine::Origin)>()
-                .iter()
-                .map(|(x, origin)| (x.0 - origin.0).length())
-                .fold(0.0, f64::max);
-            let half = (rest_steps - rest_steps / 2).max(1) as f64;
-            Rest {
-                rms_speed: (2.0 * energy / half / mass).sqrt(),
-                max_displacement_rel: moved / r_min,
+
+            fn on_step(&mut self, app: &engine::App) -> Result<(), RunError> {
+                self.bar.inc(1);
+                let stats = &app.resources.stats;
+                let rested = self.meter.step(
+                    app.resources.clock.step,
+                    &Step {
+                        kinetic_energy: stats.kinetic_energy,
+                        updates: stats.solve.updates,
+                        contacts: stats.solve.contacts as u64,
+                        max_overlap: stats.solve.max_overlap,
+                        converged: stats.solve.converged,
+                        solve: solve_time(&app.resources.profile.systems),
+                    },
+                );
+                if rested {
+                    let moved = app
+                        .world
+                        .query::<(&engine::Position, &engine::Origin)>()
+                        .iter()
+                        .map(|(x, origin)| (x.0 - origin.0).length())
+                        .fold(0.0, f64::max);
+                    self.meter.rested(moved);
+                }
+                Ok(())
             }
-        });
-        bar.set_message(format!("{}: the lift", path.display()));
-        app.resources.profile = Default::default();
-        let first = app.resources.clock.step;
-        let steps = first + ((s.duration - rest_s) / dt).round() as u64;
-        let (mut updates, mut contacts, mut max_overlap, mut unconverged) = (0u64, 0u64, 0.0f64, 0);
-        let started = Instant::now();
-        while app.resources.clock.step < steps {
-            app.step();
-            let stats = &app.resources.stats;
-            updates += stats.solve.updates;
-            contacts += stats.solve.contacts as u64;
-            max_overlap = max_overlap.max(stats.solve.max_overlap);
-            unconverged += u64::from(!stats.solve.converged);
-            bar.inc(1);
         }
-        bar.finish_and_clear();
-        let wall_s = started.elapsed().as_secs_f64();
-        let solve_s = app
-            .resources
-            .profile
-            .systems
-            .iter()
-            .find(|(name, ..)| name == "nscd_solve")
-            .map_or(0.0, |(_, total, _)| total.as_secs_f64());
-        let steps = steps - first;
-        Timing {
-            settle_s,
-            simulated_s: steps as f64 * dt,
-            steps,
-            wall_s,
-            contacts: contacts as f64 / steps.max(1) as f64,
-            sweeps: updates as f64 / contacts.max(1) as f64,
-            ns_per_update: 1e9 * solve_s / updates.max(1) as f64,
-            max_overlap_rel: max_overlap / r_min,
-            unconverged,
-            rest,
-            ..Timing::default()
-        }
+
+        let schedule = engine::output::Schedule::of(s);
+        let mut glue = Glue {
+            meter: Meter::new((rest / s.dt).round() as u64, schedule.total_steps),
+            bar: crate::shared::progress_bar(
+                schedule.total_steps,
+                "{spinner} [{elapsed_precise}] {wide_bar} {msg} (eta {eta})",
+            ),
+            label: &label,
+        };
+        let summary = engine::output::run(s, &rundir, &[], &mut [&mut glue])?;
+        glue.bar.finish_and_clear();
+        let settle_s = summary.settle.map_or(0.0, |settled| settled.wall_s);
+        (glue.meter, settle_s, s.dt)
     });
-    Ok(Timing {
+    Ok(meter.timing(Timing {
         name: case.name(),
         grains: case.grains,
         width_m,
         threads: rayon::current_num_threads(),
-        ..timing
-    })
+        settle_s,
+        simulated_s: (meter.lift_end - meter.rest_end) as f64 * dt,
+        ..Timing::default()
+    }))
+}
+
+/// What one step of a case did.
+struct Step {
+    kinetic_energy: f64,
+    updates: u64,
+    contacts: u64,
+    max_overlap: f64,
+    converged: bool,
+    /// The `nscd_solve` system's time so far.
+    solve: Duration,
+}
+
+/// What a case adds up, step by step: the rest's energy over its second half and the
+/// grains' drift, then the lift's work, wall-clock and solve time.
+#[derive(Default)]
+struct Meter {
+    /// The step the rest ends with (0: no rest).
+    rest_end: u64,
+    /// The step the lift ends with.
+    lift_end: u64,
+    mass: f64,
+    r_min: f64,
+    rest_energy: f64,
+    rest: Option<Rest>,
+    /// When the lift started, and the solve's time then.
+    lift_start: Option<(Instant, Duration)>,
+    updates: u64,
+    contacts: u64,
+    max_overlap: f64,
+    unconverged: u64,
+    wall_s: f64,
+    solve_s: f64,
+}
+
+impl Meter {
+    fn new(rest_end: u64, lift_end: u64) -> Meter {
+        Meter {
+            rest_end,
+            lift_end,
+            ..Meter::default()
+        }
+    }
+
+    /// The experiment starts: its grains' `mass`, their smallest radius and the solve's time.
+    fn start(&mut self, mass: f64, r_min: f64, solve: Duration) {
+        (self.mass, self.r_min) = (mass, r_min);
+        if self.rest_end == 0 {
+            self.lift_start = Some((Instant::now(), solve));
+        }
+    }
+
+    /// Step `step` ended as `s` says; true if it ended the rest (then call [`Meter::rested`]).
+    fn step(&mut self, step: u64, s: &Step) -> bool {
+        if step <= self.rest_end {
+            if 2 * step > self.rest_end {
+                self.rest_energy += s.kinetic_energy;
+            }
+            if step == self.rest_end {
+                self.lift_start = Some((Instant::now(), s.solve));
+            }
+            return step == self.rest_end;
+        }
+        self.updates += s.updates;
+        self.contacts += s.contacts;
+        self.max_overlap = self.max_overlap.max(s.max_overlap);
+        self.unconverged += u64::from(!s.converged);
+        if step == self.lift_end
+            && let Some((started, solve)) = self.lift_start
+        {
+            self.wall_s = started.elapsed().as_secs_f64();
+            self.solve_s = (s.solve - solve).as_secs_f64();
+        }
+        false
+    }
+
+    /// The rest has ended, its grains having drifted `moved` (m) at most.
+    fn rested(&mut self, moved: f64) {
+        let half = (self.rest_end - self.rest_end / 2).max(1) as f64;
+        self.rest = Some(Rest {
+            rms_speed: (2.0 * self.rest_energy / half / self.mass).sqrt(),
+            max_displacement_rel: moved / self.r_min,
+        });
+    }
+
+    /// `timing` with what the meter added up.
+    fn timing(&self, timing: Timing) -> Timing {
+        let steps = self.lift_end - self.rest_end;
+        Timing {
+            steps,
+            wall_s: self.wall_s,
+            contacts: self.contacts as f64 / steps.max(1) as f64,
+            sweeps: self.updates as f64 / self.contacts.max(1) as f64,
+            ns_per_update: 1e9 * self.solve_s / self.updates.max(1) as f64,
+            max_overlap_rel: self.max_overlap / self.r_min,
+            unconverged: self.unconverged,
+            rest: self.rest,
+            ..timing
+        }
+    }
+}
+
+/// The `nscd_solve` system's time in a [`Profile`](talus2d::Profile)'s `systems`.
+fn solve_time(systems: &[(String, Duration, u64)]) -> Duration {
+    systems
+        .iter()
+        .find(|(name, ..)| name == "nscd_solve")
+        .map_or(Duration::ZERO, |(_, total, _)| *total)
 }
 
 /// The header of [`row`].
@@ -364,6 +459,58 @@ pub fn row(t: &Timing) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A step's counts: `updates` updates of 10 contacts, the solve's time at `solve_ms`.
+    fn step(kinetic_energy: f64, updates: u64, solve_ms: u64) -> Step {
+        Step {
+            kinetic_energy,
+            updates,
+            contacts: 10,
+            max_overlap: 1e-9 * updates as f64,
+            converged: updates < 40,
+            solve: Duration::from_millis(solve_ms),
+        }
+    }
+
+    #[test]
+    fn the_meter_adds_up_the_rest_and_the_lift_apart() {
+        // 4 steps of rest, then 3 of lift
+        let mut meter = Meter::new(4, 7);
+        meter.start(2.0, 1e-3, Duration::from_millis(5));
+        let rested: Vec<bool> = (1..=4)
+            .map(|k| meter.step(k, &step(k as f64, 1000, 10 * k)))
+            .collect();
+        assert_eq!(rested, [false, false, false, true]);
+        meter.rested(5e-4);
+        for k in 5..=7 {
+            meter.step(k, &step(0.0, 10 * k, 10 * k));
+        }
+        let t = meter.timing(Timing::default());
+        // the rest's second half: steps 3 and 4, E = 3 + 4 J over 2 steps, M = 2 kg
+        let rest = t.rest.unwrap();
+        assert!((rest.rms_speed - (2.0 * 7.0 / 2.0 / 2.0f64).sqrt()).abs() < 1e-15);
+        assert_eq!(rest.max_displacement_rel, 0.5);
+        // the lift alone: 50 + 60 + 70 updates of 10 contacts a step (6 sweeps), the solve's
+        // 70 - 40 ms
+        assert_eq!(t.steps, 3);
+        assert_eq!(t.contacts, 10.0);
+        assert_eq!(t.sweeps, 6.0);
+        assert!((t.ns_per_update - 30e6 / 180.0).abs() < 1e-6);
+        assert!((t.max_overlap_rel - 70e-9 / 1e-3).abs() < 1e-15);
+        assert_eq!(t.unconverged, 3);
+    }
+
+    #[test]
+    fn a_case_is_a_run_in_its_folder() {
+        let out = tempfile::tempdir().unwrap();
+        let case = Case { dim: 2, grains: 60 };
+        let t = time(case, Some(0.002), 0.001, out.path()).unwrap();
+        assert_eq!((t.steps, t.grains), (20, 60));
+        assert!(t.rest.is_some() && t.contacts > 0.0 && t.sweeps >= 1.0);
+        for file in ["2d-60.toml", "2d-60/series.csv", "2d-60/summary.json"] {
+            assert!(out.path().join(file).is_file(), "{file}");
+        }
+    }
 
     #[test]
     fn cases_parse_and_name_themselves() {

@@ -101,7 +101,8 @@ pub struct Moment<'a> {
 /// A writer of a run's outputs. The run loop calls [`Output::on_output`] every output
 /// interval of the settling, at the start of the experiment, at the end of every output
 /// interval, at each extra time asked of the run, and [`Output::on_end`] once when the run
-/// stops, at its end or interrupted. A writer of one's own:
+/// stops, at its end or interrupted; [`Output::on_step`] after every step of the experiment,
+/// for a writer that adds up what each step did (`talus bench`). A writer of one's own:
 ///
 /// ```
 /// # #[cfg(feature = "dim2")] use talus2d as talus;
@@ -150,6 +151,12 @@ pub struct Moment<'a> {
 pub trait Output {
     /// One output of the run.
     fn on_output(&mut self, moment: &Moment) -> Result<(), RunError>;
+
+    /// A step of the experiment has ended (before the output it ends, if it ends one).
+    fn on_step(&mut self, app: &App) -> Result<(), RunError> {
+        let _ = app;
+        Ok(())
+    }
 
     /// The run has stopped, as `summary` says (its `status`: completed or interrupted).
     fn on_end(&mut self, moment: &Moment, summary: &Summary) -> Result<(), RunError> {
@@ -369,6 +376,7 @@ fn run_from(
     each(own, outputs, |o| o.on_output(&start))?;
     while app.resources.clock.step < total_steps {
         app.step();
+        outputs.iter_mut().try_for_each(|o| o.on_step(&app))?;
         let stats = app.resources.stats;
         totals.iterations += u64::from(stats.solve.iterations);
         totals.interval_overlap = totals.interval_overlap.max(stats.solve.max_overlap);
