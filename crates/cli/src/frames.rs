@@ -6,6 +6,7 @@ use std::collections::HashMap;
 
 use talus_render::{Camera, Frame, Grain, Key, Label, ScaleBar, Segment, Triangle, palette};
 use talus_snapshot::{GrainState, Snapshot, WallState};
+use talus3d::Vector as DVec3;
 
 /// What the grains' colours show.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -136,7 +137,7 @@ struct Floor {
 }
 
 impl Floor {
-    /// Its two triangles, a light grey through which the grid shows.
+    /// Its two triangles, an opaque light grey (the grid is drawn on it).
     fn triangles(&self) -> Vec<Triangle> {
         let corner = |sx: f64, sy: f64| {
             to_f32([
@@ -145,8 +146,7 @@ impl Floor {
                 self.centre[2],
             ])
         };
-        let mut color = palette::srgb(0xc8, 0xc4, 0xbc);
-        color[3] = 0.45;
+        let color = palette::srgb(0xe4, 0xe2, 0xdd);
         let [a, b, c, d] = [
             corner(-1.0, -1.0),
             corner(1.0, -1.0),
@@ -210,14 +210,16 @@ impl Framing {
             .map(|&k| hi[k] - lo[k])
             .fold(0.0, f64::max);
         let height = (hi[up] - lo[up]).max(f64::MIN_POSITIVE);
+        let radius = free(first).map(|g| g.radius).sum::<f64>() / free(first).count().max(1) as f64;
         // The floor the deposit rests on or will fall to: the highest wall point below it
-        // (within a deposit's height), else the deposit's bottom.
+        // (within a deposit's height; a grain on it may overlap it a little), else the
+        // deposit's bottom.
         let base = first
             .walls
             .iter()
             .flat_map(|w| w.outline.iter().flatten())
             .map(|p| p[up])
-            .filter(|&h| h <= lo[up] && h >= lo[up] - height)
+            .filter(|&h| h <= lo[up] + 0.5 * radius && h >= lo[up] - height)
             .reduce(f64::max)
             .unwrap_or(lo[up]);
         let span = hi[up] - base;
@@ -305,7 +307,6 @@ impl Framing {
         if first.dim == 3 {
             wall_color[3] = 0.5;
         }
-        let radius = free(first).map(|g| g.radius).sum::<f64>() / free(first).count().max(1) as f64;
         let scale_bar = scale_bar(w * px / 6.0);
         let floor = matches!(camera, Camera::Perspective { .. }).then(|| Floor {
             centre: [centre[0], centre[1], base],
@@ -328,12 +329,14 @@ impl Framing {
         }
     }
 
-    /// The framing of the evolution figure's panels of a 2D run: one wide strip as wide as
-    /// a frame of `size` pixels, cropped to the grains of `panels` (the deposit's height, the spread's
+    /// The framing of the evolution figure's panels: one wide strip as wide as a frame of
+    /// `size` pixels, cropped to the grains of `panels` (the deposit's height, the spread's
     /// width, leaving out the 2 % outermost grains of each side, which roll away alone) with
     /// margins (`above`: room above the grains, in their height), the walls clipped at its
-    /// top; with its size in pixels. None in 3D, and where the strip would be higher than the
-    /// frame (a pile higher than wide): the panels keep the run's framing.
+    /// top; with its size in pixels. In 3D the perspective camera keeps its direction, aimed
+    /// at the grains' box and as close as the box lets it ([`Framing::perspective_strip`]).
+    /// None in the other 3D views, and where a 2D strip would be higher than the frame (a
+    /// pile higher than wide): the panels keep the run's framing.
     pub fn strip(
         &self,
         panels: &[Snapshot],
@@ -341,19 +344,14 @@ impl Framing {
         above: f64,
     ) -> Option<(Framing, (u32, u32))> {
         let width = size.0;
-        if self.up != 1 || panels.iter().all(|s| free(s).next().is_none()) {
+        if panels.iter().all(|s| free(s).next().is_none()) {
             return None;
         }
-        let (mut left, mut right, mut top) = (f64::INFINITY, f64::NEG_INFINITY, self.bottom);
-        for snapshot in panels.iter().filter(|s| free(s).next().is_some()) {
-            let mut xs: Vec<f64> = free(snapshot).map(|g| g.position[0]).collect();
-            xs.sort_by(f64::total_cmp);
-            let trim = xs.len() / 50;
-            left = left.min(xs[trim] - self.radius);
-            right = right.max(xs[xs.len() - 1 - trim] + self.radius);
-            let tops = free(snapshot).map(|g| g.position[1] + g.radius);
-            top = tops.fold(top, f64::max);
+        if self.up == 2 {
+            return self.perspective_strip(panels, size, above);
         }
+        let (left, right) = self.extent(panels, 0);
+        let top = self.top(panels);
         let half_width = 0.6 * (right - left);
         let px = 2.0 * half_width / f64::from(width);
         // below the floor, a band for the scale bar; above the pile, a margin
@@ -380,6 +378,128 @@ impl Framing {
             ..self.clone()
         };
         Some((framing, (width, height as u32)))
+    }
+
+    /// [`Framing::strip`] in the 3D perspective view: the grains of the panels (but the 2 %
+    /// farthest from their axis, which roll away alone) and `above` of their height over
+    /// their top, seen in the run's direction from as close as fits them in the frame's width
+    /// (or height), the camera turned up or down to centre them, the frame cut to their
+    /// height.
+    fn perspective_strip(
+        &self,
+        panels: &[Snapshot],
+        size: (u32, u32),
+        above: f64,
+    ) -> Option<(Framing, (u32, u32))> {
+        let Camera::Perspective {
+            eye,
+            target,
+            fov_y_deg,
+        } = self.camera
+        else {
+            return None;
+        };
+        let (w, h) = (f64::from(size.0), f64::from(size.1));
+        let base = self.floor.as_ref().map_or(self.bottom, |f| f.centre[2]);
+        // a pile spreads around its axis: the disc that holds all its grains but the 2 %
+        // farthest from it
+        let ((x0, x1), (y0, y1)) = (self.extent(panels, 0), self.extent(panels, 1));
+        let axis = [0.5 * (x0 + x1), 0.5 * (y0 + y1)];
+        let mut far: Vec<f64> = panels
+            .iter()
+            .flat_map(free)
+            .map(|g| (g.position[0] - axis[0]).hypot(g.position[1] - axis[1]))
+            .collect();
+        far.sort_by(f64::total_cmp);
+        let r = far[far.len() - 1 - far.len() / 50] + self.radius;
+        let top = self.top(panels);
+        let top = top + above * (top - base);
+        // what must be seen: the grains within that disc, and the room above them
+        let seen: Vec<(DVec3, f64)> = panels
+            .iter()
+            .flat_map(free)
+            .filter(|g| (g.position[0] - axis[0]).hypot(g.position[1] - axis[1]) <= r)
+            .map(|g| (DVec3::from(g.position), g.radius))
+            .chain([(DVec3::new(axis[0], axis[1], top), 0.0)])
+            .collect();
+        let centre = DVec3::new(axis[0], axis[1], 0.5 * (base + top));
+        let forward =
+            (DVec3::from(target.map(f64::from)) - DVec3::from(eye.map(f64::from))).normalize();
+        // back from the box's centre until its half width fits the frame's width
+        let tan_x = (0.5 * f64::from(fov_y_deg).to_radians()).tan() * w / h;
+        let half_diagonal = (2.0 * r * r + (0.5 * (top - base)).powi(2)).sqrt();
+        let eye = centre - forward * (1.15 * r / tan_x + half_diagonal);
+        // the extent of what is seen in tangents of the camera's angles: the largest
+        // sideways, the lowest and the highest
+        let extent = |forward: DVec3| {
+            let right = forward.cross(DVec3::Z).normalize();
+            let up = right.cross(forward);
+            let (wide, lo, hi) = seen.iter().fold(
+                (0.0f64, f64::INFINITY, f64::NEG_INFINITY),
+                |(wide, lo, hi), &(p, radius)| {
+                    let q = p - eye;
+                    let (depth, margin) = (q.dot(forward), radius);
+                    let (x, y) = (q.dot(right) / depth, q.dot(up) / depth);
+                    let m = margin / depth;
+                    (wide.max(x.abs() + m), lo.min(y - m), hi.max(y + m))
+                },
+            );
+            (up, wide, lo, hi)
+        };
+        // turned up or down to the middle of it: perspective moves the middle as the camera
+        // turns, so a few turns
+        let mut forward = forward;
+        for _ in 0..4 {
+            let (up, _, lo, hi) = extent(forward);
+            let turn = (0.5 * (lo + hi)).atan();
+            forward = (forward * turn.cos() + up * turn.sin()).normalize();
+        }
+        let (_, wide, lo, hi) = extent(forward);
+        let tall = 2.2 * hi.max(-lo);
+        let px_per_tan = (w / (2.0 * 1.05 * wide)).min(h / tall);
+        let height = (tall * px_per_tan).ceil().clamp(64.0, h);
+        let target = eye + forward * (centre - eye).dot(forward);
+        let px = (target - eye).length() / px_per_tan;
+        let scale_bar = scale_bar(w * px / 6.0);
+        let floor = self.floor.as_ref().map(|f| Floor {
+            step: f64::from(scale_bar.length),
+            ..f.clone()
+        });
+        let framing = Framing {
+            camera: Camera::Perspective {
+                eye: eye.as_vec3().to_array(),
+                target: target.as_vec3().to_array(),
+                fov_y_deg: (2.0 * (0.5 * height / px_per_tan).atan()).to_degrees() as f32,
+            },
+            px,
+            scale_bar,
+            floor,
+            ..self.clone()
+        };
+        Some((framing, (size.0, height as u32)))
+    }
+
+    /// The extent (m) of the free grains of `panels` along the axis `axis`, leaving out the
+    /// 2 % outermost grains of each end (they roll away alone), a mean radius added.
+    fn extent(&self, panels: &[Snapshot], axis: usize) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for snapshot in panels.iter().filter(|s| free(s).next().is_some()) {
+            let mut xs: Vec<f64> = free(snapshot).map(|g| g.position[axis]).collect();
+            xs.sort_by(f64::total_cmp);
+            let trim = xs.len() / 50;
+            lo = lo.min(xs[trim] - self.radius);
+            hi = hi.max(xs[xs.len() - 1 - trim] + self.radius);
+        }
+        (lo, hi)
+    }
+
+    /// The highest top of a free grain of `panels` (m), the deposit's bottom if lower.
+    fn top(&self, panels: &[Snapshot]) -> f64 {
+        panels
+            .iter()
+            .flat_map(free)
+            .map(|g| g.position[self.up] + g.radius)
+            .fold(self.bottom, f64::max)
     }
 
     /// The pixel of the world point `p` in a frame of `size` pixels, for the orthographic 2D
@@ -455,19 +575,14 @@ pub fn frame(snapshot: &Snapshot, framing: &Framing, style: &FrameStyle) -> Fram
         height: h,
         background: [1.0, 1.0, 1.0, 1.0],
         camera: framing.camera,
+        ground: framing.floor.as_ref().map_or(Vec::new(), Floor::triangles),
         grains,
         segments: floor_grid
             .into_iter()
             .chain(walls)
             .chain(paint.links)
             .collect(),
-        triangles: framing
-            .floor
-            .as_ref()
-            .map_or(Vec::new(), Floor::triangles)
-            .into_iter()
-            .chain(bands)
-            .collect(),
+        triangles: bands.collect(),
         labels: vec![
             label(time, margin, margin, size),
             label(paint.legend, margin, margin + 1.3 * size, 0.7 * size),
@@ -1012,6 +1127,84 @@ mod tests {
             Framing::new(&tall, &style)
                 .strip(&[tall], style.size, PANEL_ROOM)
                 .is_none()
+        );
+    }
+
+    #[test]
+    fn a_3d_strip_holds_every_panel_close_up() {
+        // a column of spheres 4 mm across and 12 mm high, then spread 16 mm across and 2 mm
+        // high, on a floor at z = 0
+        let spheres = |points: Vec<[f64; 3]>| {
+            let mut s = discs(&[]);
+            s.dim = 3;
+            s.walls[0].outline = vec![[[-0.05, -0.05, 0.0], [0.05, 0.05, 0.0]]];
+            s.grains = (0..)
+                .zip(points)
+                .map(|(id, position)| talus_snapshot::GrainState {
+                    id,
+                    position,
+                    radius: 5e-4,
+                    origin: position,
+                    ..discs(&[[0.0, 0.0]]).grains[0].clone()
+                })
+                .collect();
+            s
+        };
+        let disc = |half: f64, z: f64| {
+            let n = (half / 1e-3) as i32;
+            (-n..=n)
+                .flat_map(move |i| {
+                    (-n..=n).map(move |j| [f64::from(i) * 1e-3, f64::from(j) * 1e-3, z])
+                })
+                .filter(move |p| p[0].hypot(p[1]) <= half)
+        };
+        let column = spheres(
+            (0..12)
+                .flat_map(|k| disc(2e-3, 5e-4 + 1e-3 * f64::from(k)))
+                .collect(),
+        );
+        let spread = spheres(disc(8e-3, 5e-4).chain(disc(4e-3, 1.5e-3)).collect());
+        let style = FrameStyle::default();
+        let framing = Framing::new(&column, &style);
+        let panels = [column, spread];
+        let (strip, (w, h)) = framing
+            .strip(&panels, style.size, PANEL_ROOM)
+            .expect("a 3D pile");
+        assert_eq!(w, 1280);
+        assert!(h <= 720, "{h} px high");
+        let Camera::Perspective {
+            eye,
+            target,
+            fov_y_deg,
+        } = strip.camera
+        else {
+            panic!("a perspective");
+        };
+        let (eye, target) = (
+            DVec3::from(eye.map(f64::from)),
+            DVec3::from(target.map(f64::from)),
+        );
+        let forward = (target - eye).normalize();
+        let right = forward.cross(DVec3::Z).normalize();
+        let up = right.cross(forward);
+        let per_tan = 0.5 * f64::from(h) / (0.5 * f64::from(fov_y_deg).to_radians()).tan();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for g in panels.iter().flat_map(|s| &s.grains) {
+            let q = DVec3::from(g.position) - eye;
+            let x = 0.5 * f64::from(w) + q.dot(right) / q.dot(forward) * per_tan;
+            let y = 0.5 * f64::from(h) - q.dot(up) / q.dot(forward) * per_tan;
+            assert!(
+                (0.0..f64::from(w)).contains(&x) && (0.0..f64::from(h)).contains(&y),
+                "{x}, {y}"
+            );
+            (lo, hi) = ([lo[0].min(x), lo[1].min(y)], [hi[0].max(x), hi[1].max(y)]);
+        }
+        // the grains fill the frame's width, or its whole height (but its margins and the
+        // room above): no closer camera holds them
+        let (wide, tall) = (hi[0] - lo[0], hi[1] - lo[1]);
+        assert!(
+            wide > 0.8 * f64::from(w) || (h == 720 && tall > 0.7 * 720.0),
+            "{wide} x {tall} px of {w} x {h}"
         );
     }
 

@@ -7,7 +7,9 @@
 //! - 2D ([`Camera::Ortho2d`]): grains are anti-aliased discs, drawn as instanced quads whose
 //!   coverage is computed in the fragment shader.
 //! - 3D ([`Camera::Perspective`], [`Camera::CutAway`]): grains are ray-cast sphere impostors that
-//!   write their true depth, so touching and overlapping spheres intersect correctly.
+//!   write their true depth, so touching and overlapping spheres intersect correctly; a
+//!   screen-space ambient occlusion pass over that depth (and the ground's) darkens the
+//!   hollows between grains and the floor under them, so that one sees where grains touch.
 //! - Segments (force network, bridges, wall outlines) are instanced quads of a width in world
 //!   units; triangles (3D walls) are drawn semi-transparent on top.
 //! - Labels and the scale bar are rasterised on the CPU after read-back with the embedded DejaVu
@@ -40,6 +42,9 @@ pub struct Frame {
     pub background: [f32; 4],
     /// How the world is projected onto the image.
     pub camera: Camera,
+    /// Opaque surfaces under the grains (the 3D floor), drawn first: in 3D the ambient
+    /// occlusion darkens them where a grain stands, a contact shadow. May be empty.
+    pub ground: Vec<Triangle>,
     /// Grains: discs with [`Camera::Ortho2d`], spheres with the 3D cameras.
     pub grains: Vec<Grain>,
     /// Segments drawn over the grains: force network, capillary bridges, 2D wall outlines.

@@ -4,11 +4,13 @@
 struct Globals {
     view: mat4x4<f32>,
     proj: mat4x4<f32>,
+    inv_proj: mat4x4<f32>,
     // Pixel footprint in world units at view depth s: px.x + px.y * s.
     px: vec2<f32>,
     // 1 for orthographic views (2D, cut-away), 0 for perspective.
     ortho: f32,
-    _pad: f32,
+    // Reach of the ambient occlusion, world units.
+    occlusion_radius: f32,
 }
 
 @group(0) @binding(0) var<uniform> g: Globals;
@@ -259,4 +261,113 @@ fn triangle_fs(in: TriangleOut) -> @location(0) vec4<f32> {
     }
     let shade = 0.6 + 0.4 * abs(dot(n, look));
     return vec4<f32>(in.color.rgb * shade, in.color.a);
+}
+
+// ---- ambient occlusion (3D) --------------------------------------------------------------------
+
+@group(1) @binding(0) var depth: texture_depth_2d;
+
+// Samples of the occlusion's disc around each pixel.
+const OCCLUSION_SAMPLES = 16u;
+
+@vertex
+fn occlusion_vs(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    // One triangle covering the whole image.
+    let uv = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// View-space point seen at pixel p, and 1 in w where something was drawn there (0: background).
+fn seen_at(p: vec2<i32>) -> vec4<f32> {
+    let size = vec2<i32>(textureDimensions(depth));
+    let q = clamp(p, vec2<i32>(0), size - 1);
+    let d = textureLoad(depth, q, 0);
+    let ndc = vec2<f32>(
+        (f32(q.x) + 0.5) / f32(size.x) * 2.0 - 1.0,
+        1.0 - (f32(q.y) + 0.5) / f32(size.y) * 2.0,
+    );
+    let v = g.inv_proj * vec4<f32>(ndc, d, 1.0);
+    return vec4<f32>(v.xyz / v.w, select(1.0, 0.0, d >= 1.0));
+}
+
+// Of the two one-pixel differences along `step`, the one on the same surface (the smaller
+// change in depth): normals do not smear across silhouettes.
+fn tangent(p: vec2<i32>, c: vec3<f32>, step: vec2<i32>) -> vec3<f32> {
+    let ahead = seen_at(p + step).xyz - c;
+    let behind = c - seen_at(p - step).xyz;
+    return select(behind, ahead, abs(ahead.z) < abs(behind.z));
+}
+
+// The factor on the colour at this pixel: 1 in the open, lower where surfaces nearby rise
+// above its tangent plane (the hollow between touching spheres, the floor under a grain).
+// Samples on a disc of the occlusion's radius, turned by one of 16 angles across each 4x4
+// tile of pixels: `shade_fs`'s 4x4 average then sees all 16, a smooth estimate of 256.
+@fragment
+fn occlusion_fs(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = vec2<i32>(frag.xy);
+    let c = seen_at(p);
+    // nothing drawn here, or no grain to reach with
+    if c.w == 0.0 || g.occlusion_radius <= 0.0 {
+        return vec4<f32>(1.0);
+    }
+    var n = normalize(cross(tangent(p, c.xyz, vec2<i32>(1, 0)), tangent(p, c.xyz, vec2<i32>(0, 1))));
+    var to_eye = vec3<f32>(0.0, 0.0, 1.0);
+    if g.ortho < 0.5 {
+        to_eye = normalize(-c.xyz);
+    }
+    if dot(n, to_eye) < 0.0 {
+        n = -n;
+    }
+    let reach = g.occlusion_radius;
+    let reach_px = reach / px_at(-c.z);
+    // one of 16 rotations of the pattern, from the pixel's place in its 4x4 tile
+    let tile = (p.x & 3) + 4 * (p.y & 3);
+    let turn = 0.39269908 * f32(tile);
+    var occluded = 0.0;
+    for (var i = 0u; i < OCCLUSION_SAMPLES; i++) {
+        let t = (f32(i) + 0.5) / f32(OCCLUSION_SAMPLES);
+        // the golden angle between samples, radii uniform over the disc's area
+        let a = turn + f32(i) * 2.3999632;
+        let offset = vec2<f32>(cos(a), sin(a)) * sqrt(t) * reach_px;
+        let s = seen_at(p + vec2<i32>(round(offset)));
+        if s.w == 0.0 {
+            continue;
+        }
+        let v = s.xyz - c.xyz;
+        let d2 = dot(v, v);
+        // above the tangent plane (with a small bias against the surface's own curvature),
+        // fading out beyond twice the reach
+        let rise = max(dot(v, n) - 0.05 * reach, 0.0) * inverseSqrt(d2 + 1e-4 * reach * reach);
+        occluded += rise * max(1.0 - d2 / (4.0 * reach * reach), 0.0);
+    }
+    let open = clamp(1.0 - 3.0 * occluded / f32(OCCLUSION_SAMPLES), 0.0, 1.0);
+    return vec4<f32>(open, 0.0, 0.0, 1.0);
+}
+
+@group(1) @binding(1) var occlusion: texture_2d<f32>;
+
+// The colour's factor: the occlusion averaged over the 4x4 tile around the pixel, from the
+// pixels on the same surface only (a view depth within the occlusion's reach), so that no
+// shadow bleeds across a silhouette.
+@fragment
+fn shade_fs(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = vec2<i32>(frag.xy);
+    let c = seen_at(p);
+    if c.w == 0.0 || g.occlusion_radius <= 0.0 {
+        return vec4<f32>(1.0);
+    }
+    let size = vec2<i32>(textureDimensions(occlusion));
+    var sum = 0.0;
+    var weight = 0.0;
+    for (var dy = -2; dy < 2; dy++) {
+        for (var dx = -2; dx < 2; dx++) {
+            let q = p + vec2<i32>(dx, dy);
+            let s = seen_at(q);
+            if s.w == 1.0 && abs(s.z - c.z) < g.occlusion_radius {
+                sum += textureLoad(occlusion, clamp(q, vec2<i32>(0), size - 1), 0).r;
+                weight += 1.0;
+            }
+        }
+    }
+    return vec4<f32>(vec3<f32>(sum / max(weight, 1.0)), 1.0);
 }

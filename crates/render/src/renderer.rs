@@ -12,6 +12,8 @@ use crate::{Camera, Frame, Grain, RenderError, Segment, Triangle, overlay};
 const BACKEND_VAR: &str = "TALUS_WGPU_BACKEND";
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The ambient occlusion's factor on the colour, a pixel's, before it is smoothed.
+const OCCLUSION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// Quads are 4-vertex strips; the shaders compute their corners from the vertex index.
 const STRIP: wgpu::PrimitiveTopology = wgpu::PrimitiveTopology::TriangleStrip;
 
@@ -64,10 +66,18 @@ pub struct Renderer {
     max_dimension: u32,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    /// The layouts of the ambient occlusion's bindings: the depth buffer, and the depth
+    /// buffer with the occlusion to smooth.
+    depth_layout: wgpu::BindGroupLayout,
+    smooth_layout: wgpu::BindGroupLayout,
+    ground: wgpu::RenderPipeline,
+    occlusion: wgpu::RenderPipeline,
+    shade: wgpu::RenderPipeline,
     disc: wgpu::RenderPipeline,
     sphere: wgpu::RenderPipeline,
     segment: wgpu::RenderPipeline,
     triangle: wgpu::RenderPipeline,
+    ground_buffer: InstanceBuffer,
     grain_buffer: InstanceBuffer,
     segment_buffer: InstanceBuffer,
     triangle_buffer: InstanceBuffer,
@@ -85,10 +95,15 @@ pub struct Renderer {
 struct Globals {
     view: [[f32; 4]; 4],
     proj: [[f32; 4]; 4],
+    inv_proj: [[f32; 4]; 4],
     px: [f32; 2],
     ortho: f32,
-    pad: f32,
+    occlusion_radius: f32,
 }
+
+/// The ambient occlusion's reach, in mean grain radii: a grain darkens the surfaces within
+/// about that distance above their tangent plane (its neighbours, the floor under it).
+const OCCLUSION_RADII: f32 = 1.0;
 
 impl Renderer {
     /// A renderer on the first adapter found: Vulkan before GL, on each a hardware adapter if
@@ -172,6 +187,26 @@ impl Renderer {
                 resource: globals.as_entire_binding(),
             }],
         });
+        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let depth = texture(0, wgpu::TextureSampleType::Depth);
+        let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("depth"),
+            entries: &[depth],
+        });
+        let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
+        let smooth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("smooth"),
+            entries: &[depth, texture(1, unfiltered)],
+        });
         let pipelines = Pipelines {
             device: &device,
             layout: device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -181,6 +216,21 @@ impl Renderer {
             }),
             shader: device.create_shader_module(wgpu::include_wgsl!("render.wgsl")),
         };
+        let with = |second: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("occlusion"),
+                bind_group_layouts: &[Some(&layout), Some(second)],
+                immediate_size: 0,
+            })
+        };
+        let occlusion =
+            pipelines.full_screen(&with(&depth_layout), "occlusion_fs", OCCLUSION_FORMAT, None);
+        let shade = pipelines.full_screen(
+            &with(&smooth_layout),
+            "shade_fs",
+            COLOR_FORMAT,
+            Some(MULTIPLY),
+        );
         const GRAIN: &[wgpu::VertexAttribute] =
             &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x4];
         const SEGMENT: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![
@@ -189,8 +239,15 @@ impl Renderer {
         const TRIANGLE: &[wgpu::VertexAttribute] = &wgpu::vertex_attr_array![
             0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x4
         ];
-        // Discs blend in draw order; spheres own the depth buffer; segments and see-through
-        // walls are depth-tested against the spheres without hiding each other.
+        // Discs blend in draw order; the ground and the spheres own the depth buffer; segments
+        // and see-through walls are depth-tested against them without hiding each other.
+        let ground = pipelines.build::<Triangle>(
+            "triangle",
+            TRIANGLE,
+            wgpu::PrimitiveTopology::TriangleList,
+            true,
+            wgpu::CompareFunction::Less,
+        );
         let disc =
             pipelines.build::<Grain>("disc", GRAIN, STRIP, false, wgpu::CompareFunction::Always);
         let sphere =
@@ -214,10 +271,16 @@ impl Renderer {
             max_dimension: limits.max_texture_dimension_2d,
             globals,
             bind_group,
+            depth_layout,
+            smooth_layout,
+            ground,
+            occlusion,
+            shade,
             disc,
             sphere,
             segment,
             triangle,
+            ground_buffer: InstanceBuffer::new("ground"),
             grain_buffer: InstanceBuffer::new("grains"),
             segment_buffer: InstanceBuffer::new("segments"),
             triangle_buffer: InstanceBuffer::new("triangles"),
@@ -257,17 +320,22 @@ impl Renderer {
         } else {
             (&frame.grains[..], &frame.segments[..], &frame.triangles[..])
         };
-        let proj = eye.projection(depth_range(&eye, grains, segments, triangles), height);
+        let ground = &frame.ground[..];
+        let depths = depth_range(&eye, grains, segments, &[ground, triangles].concat());
+        let proj = eye.projection(depths, height);
+        let mean_radius = grains.iter().map(|g| g.radius).sum::<f32>() / grains.len().max(1) as f32;
         let globals = Globals {
             view: eye.view.to_cols_array_2d(),
             proj: proj.to_cols_array_2d(),
+            inv_proj: proj.inverse().to_cols_array_2d(),
             px: [eye.px.0, eye.px.1],
             ortho: if eye.ortho { 1.0 } else { 0.0 },
-            pad: 0.0,
+            occlusion_radius: OCCLUSION_RADII * mean_radius,
         };
         self.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         let (device, queue) = (&self.device, &self.queue);
+        let ground_slice = self.ground_buffer.upload(device, queue, ground);
         let grain_slice = self.grain_buffer.upload(device, queue, grains);
         let segment_slice = self.segment_buffer.upload(device, queue, segments);
         let triangle_slice = self.triangle_buffer.upload(device, queue, triangles);
@@ -277,49 +345,56 @@ impl Renderer {
             .as_ref()
             .is_none_or(|t| (t.width, t.height) != (width, height))
         {
-            self.target = Some(Target::new(device, width, height));
+            self.target = Some(Target::new(
+                device,
+                [&self.depth_layout, &self.smooth_layout],
+                width,
+                height,
+            ));
         }
         let target = self.target.as_ref().expect("target was just ensured");
 
         let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let [r, g, b, a] = frame.background.map(f64::from);
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("frame"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &target.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            let grain_pipeline = if spheres { &self.sphere } else { &self.disc };
-            for (pipeline, slice, vertices) in [
-                (grain_pipeline, grain_slice, 4),
-                (&self.segment, segment_slice, 4),
-                (&self.triangle, triangle_slice, 3),
+        let grain_pipeline = if spheres { &self.sphere } else { &self.disc };
+        let solid = [
+            (&self.ground, ground_slice, 3),
+            (grain_pipeline, grain_slice, 4),
+        ];
+        let overlays = [
+            (&self.segment, segment_slice, 4),
+            (&self.triangle, triangle_slice, 3),
+        ];
+        let clear = frame.background.map(f64::from);
+        // 2D: everything in one pass. 3D: the ground and the spheres, their depth kept; the
+        // ambient occlusion of each pixel from that depth; the colour multiplied by it,
+        // smoothed; the segments and walls on top, depth-tested.
+        let color = &target.color_view;
+        if spheres {
+            let mut pass = target.pass(&mut encoder, color, Some(clear), Some(true));
+            draw(&mut pass, &self.bind_group, &solid);
+            drop(pass);
+            let white = Some([1.0; 4]);
+            for (view, clear, pipeline, group) in [
+                (
+                    &target.occlusion_view,
+                    white,
+                    &self.occlusion,
+                    &target.depth_group,
+                ),
+                (color, None, &self.shade, &target.smooth_group),
             ] {
-                if let Some((slice, count)) = slice {
-                    pass.set_pipeline(pipeline);
-                    pass.set_vertex_buffer(0, slice);
-                    pass.draw(0..vertices, 0..count);
-                }
+                let mut pass = target.pass(&mut encoder, view, clear, None);
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &self.bind_group, &[]);
+                pass.set_bind_group(1, group, &[]);
+                pass.draw(0..3, 0..1);
             }
+            let mut pass = target.pass(&mut encoder, color, None, Some(false));
+            draw(&mut pass, &self.bind_group, &overlays);
+        } else {
+            let mut pass = target.pass(&mut encoder, color, Some(clear), Some(false));
+            draw(&mut pass, &self.bind_group, &solid);
+            draw(&mut pass, &self.bind_group, &overlays);
         }
         encoder.copy_texture_to_buffer(
             target.color.as_image_copy(),
@@ -382,6 +457,25 @@ impl Renderer {
             let depth = |t: &Triangle| eye.depth(centroid(&t.p));
             depth(b).total_cmp(&depth(a))
         });
+    }
+}
+
+/// A pipeline, its instances (if any) and the vertices of one instance.
+type Batch<'a> = (
+    &'a wgpu::RenderPipeline,
+    Option<(wgpu::BufferSlice<'a>, u32)>,
+    u32,
+);
+
+/// Draws each batch that has instances.
+fn draw(pass: &mut wgpu::RenderPass<'_>, globals: &wgpu::BindGroup, batches: &[Batch<'_>]) {
+    pass.set_bind_group(0, globals, &[]);
+    for (pipeline, slice, vertices) in batches {
+        if let Some((slice, count)) = slice {
+            pass.set_pipeline(pipeline);
+            pass.set_vertex_buffer(0, *slice);
+            pass.draw(0..*vertices, 0..*count);
+        }
     }
 }
 
@@ -474,6 +568,59 @@ impl Pipelines<'_> {
     }
 }
 
+/// A blend that multiplies the colour below by the fragment's colour (alpha kept).
+const MULTIPLY: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::Src,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+impl Pipelines<'_> {
+    /// A pass of the ambient occlusion: one triangle over the whole image (`occlusion_vs`),
+    /// its fragments `fragment` written to a target of `format`, blended as `blend` says.
+    fn full_screen(
+        &self,
+        layout: &wgpu::PipelineLayout,
+        fragment: &str,
+        format: wgpu::TextureFormat,
+        blend: Option<wgpu::BlendState>,
+    ) -> wgpu::RenderPipeline {
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(fragment),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shader,
+                    entry_point: Some("occlusion_vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shader,
+                    entry_point: Some(fragment),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+}
+
 /// A vertex buffer of instances, grown (never shrunk) to fit the largest frame seen.
 struct InstanceBuffer {
     label: &'static str,
@@ -521,13 +668,24 @@ struct Target {
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
+    /// Each pixel's ambient occlusion, before it is smoothed.
+    occlusion_view: wgpu::TextureView,
+    /// The depth buffer bound for the ambient occlusion's pass, and with the occlusion for
+    /// the pass that smooths it onto the colour.
+    depth_group: wgpu::BindGroup,
+    smooth_group: wgpu::BindGroup,
     staging: wgpu::Buffer,
     /// Bytes per row in `staging`: the image row padded to wgpu's 256-byte copy alignment.
     padded_row: u32,
 }
 
 impl Target {
-    fn new(device: &wgpu::Device, width: u32, height: u32) -> Target {
+    fn new(
+        device: &wgpu::Device,
+        [depth_layout, smooth_layout]: [&wgpu::BindGroupLayout; 2],
+        width: u32,
+        height: u32,
+    ) -> Target {
         let texture = |label, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -552,8 +710,31 @@ impl Target {
         let depth = texture(
             "depth",
             DEPTH_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
         );
+        let depth_view = depth.create_view(&Default::default());
+        let occlusion_view = texture(
+            "occlusion",
+            OCCLUSION_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        )
+        .create_view(&Default::default());
+        let group = |layout, views: &[&wgpu::TextureView]| {
+            let entries: Vec<wgpu::BindGroupEntry> = (0..)
+                .zip(views)
+                .map(|(binding, view)| wgpu::BindGroupEntry {
+                    binding,
+                    resource: wgpu::BindingResource::TextureView(view),
+                })
+                .collect();
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("occlusion"),
+                layout,
+                entries: &entries,
+            })
+        };
+        let depth_group = group(depth_layout, &[&depth_view]);
+        let smooth_group = group(smooth_layout, &[&depth_view, &occlusion_view]);
         let padded_row = (4 * width).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
         let staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("staging"),
@@ -565,11 +746,61 @@ impl Target {
             width,
             height,
             color_view: color.create_view(&Default::default()),
-            depth_view: depth.create_view(&Default::default()),
+            depth_view,
+            occlusion_view,
+            depth_group,
+            smooth_group,
             color,
             staging,
             padded_row,
         }
+    }
+
+    /// A render pass on `view`, cleared to `clear` or loaded; with the depth buffer cleared
+    /// (with `clear`) or loaded, and kept for a later pass or not as `depth` says, or without
+    /// it (`None`: the pass reads it as a texture).
+    fn pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        clear: Option<[f64; 4]>,
+        depth: Option<bool>,
+    ) -> wgpu::RenderPass<'e> {
+        let load = match clear {
+            Some([r, g, b, a]) => wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+            None => wgpu::LoadOp::Load,
+        };
+        let depth_load = match clear {
+            Some(_) => wgpu::LoadOp::Clear(1.0),
+            None => wgpu::LoadOp::Load,
+        };
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: depth.map(|keep| wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: depth_load,
+                    store: if keep {
+                        wgpu::StoreOp::Store
+                    } else {
+                        wgpu::StoreOp::Discard
+                    },
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
     }
 
     /// Waits for the submitted copy and strips the row padding.

@@ -23,6 +23,7 @@ fn frame(camera: Camera, grains: Vec<Grain>) -> Frame {
         height: 120,
         background: [0.0, 0.0, 0.0, 1.0],
         camera,
+        ground: Vec::new(),
         grains,
         segments: Vec::new(),
         triangles: Vec::new(),

@@ -2,29 +2,10 @@
 //! (Mesa lavapipe). Regenerate the reference with
 //! `TALUS_BLESS=1 cargo test -p talus-render --test golden_2d`.
 
-use std::path::{Path, PathBuf};
+mod support;
 
-use talus_render::{
-    Backend, Camera, Frame, Grain, Label, Renderer, RendererOptions, ScaleBar, Segment, palette,
-};
-
-/// Largest channel difference (of 255) for two pixels to count as equal.
-const PIXEL_TOLERANCE: u8 = 8;
-/// Largest fraction of pixels allowed to differ by more than the tolerance.
-const MAX_DIFFERING: f64 = 0.01;
-
-fn reference() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/scene_2d.png")
-}
-
-/// Pinned backend and CPU adapter: the reference pixels must not depend on the machine's GPU.
-fn lavapipe() -> Renderer {
-    Renderer::with_options(&RendererOptions {
-        backend: Some(Backend::Vulkan),
-        fallback_only: true,
-    })
-    .unwrap_or_else(|e| panic!("{e}"))
-}
+use support::{assert_matches_reference, lavapipe};
+use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, palette};
 
 fn scene() -> Frame {
     let grain = |x, y, radius, color| Grain {
@@ -40,6 +21,7 @@ fn scene() -> Frame {
             center: [0.0, 0.0],
             half_width: 4.0,
         },
+        ground: Vec::new(),
         grains: vec![
             grain(-2.0, -1.5, 1.0, palette::strata(0)),
             grain(0.0, -1.5, 1.0, palette::strata(1)),
@@ -70,46 +52,9 @@ fn scene() -> Frame {
 
 #[test]
 fn scene_2d_matches_reference_image() {
-    let mut renderer = lavapipe();
+    let renderer = &mut lavapipe();
     let img = renderer.render(&scene()).expect("render");
-    let path = reference();
-    if std::env::var_os("TALUS_BLESS").is_some_and(|v| v == "1") {
-        let png = talus_render::encode_png(&img).expect("encode");
-        std::fs::write(&path, png).expect("write reference");
-        return;
-    }
-    let expected = image::open(&path)
-        .unwrap_or_else(|e| {
-            panic!(
-                "{}: {e}; regenerate it with TALUS_BLESS=1 cargo test -p talus-render --test golden_2d",
-                path.display()
-            )
-        })
-        .into_rgba8();
-    assert_eq!(img.dimensions(), expected.dimensions());
-    let differing = img
-        .pixels()
-        .zip(expected.pixels())
-        .filter(|(a, b)| {
-            a.0.iter()
-                .zip(b.0)
-                .any(|(&x, y)| x.abs_diff(y) > PIXEL_TOLERANCE)
-        })
-        .count();
-    let fraction = differing as f64 / f64::from(img.width() * img.height());
-    if fraction > MAX_DIFFERING {
-        let actual = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scene_2d.actual.png");
-        let png = talus_render::encode_png(&img).expect("encode");
-        std::fs::write(&actual, png).expect("write actual image");
-        panic!(
-            "{:.2} % of pixels differ from {} (allowed {:.2} %) on {}; actual image: {}",
-            100.0 * fraction,
-            path.display(),
-            100.0 * MAX_DIFFERING,
-            renderer.adapter_info(),
-            actual.display()
-        );
-    }
+    assert_matches_reference(renderer, &img, "scene_2d");
 }
 
 #[test]

@@ -1,0 +1,64 @@
+//! What the golden-image tests share: the pinned CPU adapter and the comparison with a
+//! committed reference image (`TALUS_BLESS=1` rewrites it).
+
+use std::path::{Path, PathBuf};
+
+use talus_render::{Backend, Renderer, RendererOptions};
+
+/// Largest channel difference (of 255) for two pixels to count as equal.
+const PIXEL_TOLERANCE: u8 = 8;
+/// Largest fraction of pixels allowed to differ by more than the tolerance.
+const MAX_DIFFERING: f64 = 0.01;
+
+/// Pinned backend and CPU adapter: the reference pixels must not depend on the machine's GPU.
+pub fn lavapipe() -> Renderer {
+    Renderer::with_options(&RendererOptions {
+        backend: Some(Backend::Vulkan),
+        fallback_only: true,
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The committed reference `name` (`tests/golden/<name>.png`).
+fn reference(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"))
+}
+
+/// Checks that `img`, rendered by `renderer`, matches the reference `name` but for at most
+/// 1 % of its pixels; with `TALUS_BLESS=1`, writes it as the reference instead.
+pub fn assert_matches_reference(renderer: &Renderer, img: &image::RgbaImage, name: &str) {
+    let path = reference(name);
+    let bless = "regenerate it with TALUS_BLESS=1 cargo test -p talus-render --test 'golden_*'";
+    if std::env::var_os("TALUS_BLESS").is_some_and(|v| v == "1") {
+        let png = talus_render::encode_png(img).expect("encode");
+        std::fs::write(&path, png).expect("write reference");
+        return;
+    }
+    let expected = image::open(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}; {bless}", path.display()))
+        .into_rgba8();
+    assert_eq!(img.dimensions(), expected.dimensions());
+    let differing = img
+        .pixels()
+        .zip(expected.pixels())
+        .filter(|(a, b)| {
+            a.0.iter()
+                .zip(b.0)
+                .any(|(&x, y)| x.abs_diff(y) > PIXEL_TOLERANCE)
+        })
+        .count();
+    let fraction = differing as f64 / f64::from(img.width() * img.height());
+    if fraction > MAX_DIFFERING {
+        let actual = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.actual.png"));
+        let png = talus_render::encode_png(img).expect("encode");
+        std::fs::write(&actual, png).expect("write actual image");
+        panic!(
+            "{:.2} % of pixels differ from {} (allowed {:.2} %) on {}; actual image: {}",
+            100.0 * fraction,
+            path.display(),
+            100.0 * MAX_DIFFERING,
+            renderer.adapter_info(),
+            actual.display()
+        );
+    }
+}
