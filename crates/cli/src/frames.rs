@@ -146,23 +146,8 @@ impl Floor {
                 self.centre[2],
             ])
         };
-        let color = palette::srgb(0xe4, 0xe2, 0xdd);
-        let [a, b, c, d] = [
-            corner(-1.0, -1.0),
-            corner(1.0, -1.0),
-            corner(1.0, 1.0),
-            corner(-1.0, 1.0),
-        ];
-        vec![
-            Triangle {
-                p: [a, b, c],
-                color,
-            },
-            Triangle {
-                p: [a, c, d],
-                color,
-            },
-        ]
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+        Triangle::quad(corners.map(|(sx, sy)| corner(sx, sy)), palette::floor()).to_vec()
     }
 
     /// The grid's lines, along x and y through the centre and every `step` from it.

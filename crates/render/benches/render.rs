@@ -1,10 +1,13 @@
-//! Full-HD frames of 20 000 grains, as the conical-pile runs write them: 2D discs and 3D
-//! spheres, each rendered, read back and encoded as PNG in memory (and the parts alone).
+//! Frames of 20 000 grains, as the conical-pile runs write them: full-HD 2D discs and 3D
+//! spheres, each rendered, read back and encoded as PNG in memory (and the parts alone), and
+//! the 3D figures' 1280x720 frame, the spheres on a floor.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use talus_render::{Camera, Frame, Grain, Label, Renderer, ScaleBar, Segment, encode_png, palette};
+use talus_render::{
+    Camera, Frame, Grain, Label, Renderer, ScaleBar, Segment, Triangle, encode_png, palette,
+};
 
 const GRAINS: usize = 20_000;
 /// Largest grain radius, m (d_max = 0.6 mm); radii are uniform in [R_MAX / 2, R_MAX].
@@ -152,6 +155,22 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    group.finish();
+    // the 3D figures' frame: 1280x720, the spheres on a floor (the ambient occlusion shades
+    // both)
+    let mut group = c.benchmark_group("1280x720");
+    group.sample_size(10);
+    let floor = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+        .map(|[x, y]| [x * 0.03, y * 0.03, 0.0]);
+    let frame = Frame {
+        width: 1280,
+        height: 720,
+        ground: Triangle::quad(floor, palette::floor()).to_vec(),
+        ..frame_3d()
+    };
+    group.bench_function("3d_spheres_on_floor_render", |b| {
+        b.iter(|| renderer.render(black_box(&frame)).expect("render"))
+    });
     group.finish();
 }
 

@@ -120,6 +120,23 @@ pub struct Triangle {
     pub color: [f32; 4],
 }
 
+impl Triangle {
+    /// The two triangles of the flat quadrilateral with corners `corners` in order around it.
+    pub fn quad(corners: [[f32; 3]; 4], color: [f32; 4]) -> [Triangle; 2] {
+        let [a, b, c, d] = corners;
+        [
+            Triangle {
+                p: [a, b, c],
+                color,
+            },
+            Triangle {
+                p: [a, c, d],
+                color,
+            },
+        ]
+    }
+}
+
 /// A line of text drawn on the finished image.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Label {

@@ -5,6 +5,11 @@ pub fn srgb(r: u8, g: u8, b: u8) -> [f32; 4] {
     [decode(r), decode(g), decode(b), 1.0]
 }
 
+/// The floor of a 3D view, a light warm grey, opaque (the ambient occlusion shades it).
+pub fn floor() -> [f32; 4] {
+    srgb(0xe4, 0xe2, 0xdd)
+}
+
 /// Colour of horizontal layer `layer` of a deposit: light and dark sand alternate, so that the
 /// strata show how the pile deforms.
 pub fn strata(layer: usize) -> [f32; 4] {

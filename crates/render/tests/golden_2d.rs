@@ -4,8 +4,8 @@
 
 mod support;
 
-use support::{assert_matches_reference, lavapipe};
-use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, palette};
+use support::{assert_matches_reference, lavapipe, scale_bar, time_stamp};
+use talus_render::{Camera, Frame, Grain, Segment, palette};
 
 fn scene() -> Frame {
     let grain = |x, y, radius, color| Grain {
@@ -35,17 +35,8 @@ fn scene() -> Frame {
             color: [0.8, 0.05, 0.05, 1.0],
         }],
         triangles: Vec::new(),
-        labels: vec![Label {
-            text: "t = 1.00 s".into(),
-            x: 4.0,
-            y: 4.0,
-            size: 14.0,
-            color: [0.0, 0.0, 0.0, 1.0],
-        }],
-        scale_bar: Some(ScaleBar {
-            length: 2.0,
-            label: "2 mm".into(),
-        }),
+        labels: vec![time_stamp()],
+        scale_bar: Some(scale_bar()),
         key: None,
     }
 }

@@ -5,25 +5,13 @@
 
 mod support;
 
-use support::{assert_matches_reference, lavapipe};
-use talus_render::{Camera, Frame, Grain, Label, ScaleBar, Segment, Triangle, palette};
+use support::{assert_matches_reference, lavapipe, scale_bar, time_stamp};
+use talus_render::{Camera, Frame, Grain, Segment, Triangle, palette};
 
-const FLOOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
-
-/// A square of floor at z = 0, `half` wide each way.
-fn floor(half: f32) -> Vec<Triangle> {
-    let [a, b, c, d] =
-        [[-half, -half], [half, -half], [half, half], [-half, half]].map(|[x, y]| [x, y, 0.0]);
-    vec![
-        Triangle {
-            p: [a, b, c],
-            color: FLOOR,
-        },
-        Triangle {
-            p: [a, c, d],
-            color: FLOOR,
-        },
-    ]
+/// A square of floor at z = 0, 12 wide.
+fn floor() -> Vec<Triangle> {
+    let corners = [[-6.0, -6.0], [6.0, -6.0], [6.0, 6.0], [-6.0, 6.0]].map(|[x, y]| [x, y, 0.0]);
+    Triangle::quad(corners, [0.6, 0.6, 0.6, 1.0]).to_vec()
 }
 
 /// Three layers of unit spheres in a pyramid on the floor, a grid on the floor and a
@@ -58,7 +46,7 @@ fn heap(camera: Camera) -> Frame {
         height: 120,
         background: [1.0; 4],
         camera,
-        ground: floor(6.0),
+        ground: floor(),
         grains,
         segments: grid
             .map(|(a, b)| Segment {
@@ -72,17 +60,8 @@ fn heap(camera: Camera) -> Frame {
             p: [[-6.0, 6.0, 0.0], [6.0, 6.0, 0.0], [0.0, 6.0, 5.0]],
             color: [0.3, 0.3, 0.8, 0.3],
         }],
-        labels: vec![Label {
-            text: "t = 1.00 s".into(),
-            x: 4.0,
-            y: 4.0,
-            size: 14.0,
-            color: [0.0, 0.0, 0.0, 1.0],
-        }],
-        scale_bar: Some(ScaleBar {
-            length: 2.0,
-            label: "2 mm".into(),
-        }),
+        labels: vec![time_stamp()],
+        scale_bar: Some(scale_bar()),
         key: None,
     }
 }

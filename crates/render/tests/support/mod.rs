@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use talus_render::{Backend, Renderer, RendererOptions};
+use talus_render::{Backend, Label, Renderer, RendererOptions, ScaleBar};
 
 /// Largest channel difference (of 255) for two pixels to count as equal.
 const PIXEL_TOLERANCE: u8 = 8;
@@ -60,5 +60,24 @@ pub fn assert_matches_reference(renderer: &Renderer, img: &image::RgbaImage, nam
             renderer.adapter_info(),
             actual.display()
         );
+    }
+}
+
+/// The scenes' time stamp, in the top-left corner.
+pub fn time_stamp() -> Label {
+    Label {
+        text: "t = 1.00 s".into(),
+        x: 4.0,
+        y: 4.0,
+        size: 14.0,
+        color: [0.0, 0.0, 0.0, 1.0],
+    }
+}
+
+/// The scenes' scale bar.
+pub fn scale_bar() -> ScaleBar {
+    ScaleBar {
+        length: 2.0,
+        label: "2 mm".into(),
     }
 }
