@@ -99,7 +99,7 @@ pub fn evolution(
             ))
         })
         .collect::<Result<Vec<_>>>()?;
-    let columns = talus_render::figure::evolution_columns(style.size);
+    let columns = talus_render::figure::evolution_columns(style.size, panels.len());
     let figure = talus_render::figure::evolution(&panels, columns, caption.as_deref());
     store::save_png(&figure, path)?;
     Ok(panels.len())

@@ -12,11 +12,16 @@ pub fn label_height(cell_height: u32) -> u32 {
     (cell_height / 12).clamp(16, 48)
 }
 
-/// Columns of an evolution figure of panels of `panel` (width, height) pixels: one for
-/// panels at least twice as wide as high (a 2D pile far wider than high reads best stacked,
-/// as in the paper's figure 3), three otherwise.
-pub fn evolution_columns(panel: (u32, u32)) -> u32 {
-    if panel.0 >= 2 * panel.1 { 1 } else { 3 }
+/// Columns of an evolution figure of `count` panels of `panel` (width, height) pixels: one
+/// for panels at least twice as wide as high (a 2D pile far wider than high reads best
+/// stacked, as in the paper's figure 3); otherwise three, but two for four panels (two rows
+/// of two rather than three and one).
+pub fn evolution_columns(panel: (u32, u32), count: usize) -> u32 {
+    match (panel.0 >= 2 * panel.1, count) {
+        (true, _) => 1,
+        (false, 4) => 2,
+        (false, _) => 3,
+    }
 }
 
 /// Pixel size of [`evolution`]'s figure for `count` panels of at most `panel` (width, height)

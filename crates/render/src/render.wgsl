@@ -277,17 +277,33 @@ fn occlusion_vs(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> 
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
 }
 
-// View-space point seen at pixel p, and 1 in w where something was drawn there (0: background).
-fn seen_at(p: vec2<i32>) -> vec4<f32> {
+// The clip-space point of pixel p at its depth in the depth buffer, and that depth.
+fn clip_at(p: vec2<i32>) -> vec4<f32> {
     let size = vec2<i32>(textureDimensions(depth));
     let q = clamp(p, vec2<i32>(0), size - 1);
     let d = textureLoad(depth, q, 0);
-    let ndc = vec2<f32>(
+    return vec4<f32>(
         (f32(q.x) + 0.5) / f32(size.x) * 2.0 - 1.0,
         1.0 - (f32(q.y) + 0.5) / f32(size.y) * 2.0,
+        d,
+        1.0,
     );
-    let v = g.inv_proj * vec4<f32>(ndc, d, 1.0);
-    return vec4<f32>(v.xyz / v.w, select(1.0, 0.0, d >= 1.0));
+}
+
+// View-space point seen at pixel p, and 1 in w where something was drawn there (0: background).
+fn seen_at(p: vec2<i32>) -> vec4<f32> {
+    let c = clip_at(p);
+    let v = g.inv_proj * c;
+    return vec4<f32>(v.xyz / v.w, select(1.0, 0.0, c.z >= 1.0));
+}
+
+// The view depth alone of `seen_at` (its z, and its w), for the smoothing's many reads.
+fn seen_z_at(p: vec2<i32>) -> vec2<f32> {
+    let c = clip_at(p);
+    let m = g.inv_proj;
+    let z = dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), c);
+    let w = dot(vec4<f32>(m[0].w, m[1].w, m[2].w, m[3].w), c);
+    return vec2<f32>(z / w, select(1.0, 0.0, c.z >= 1.0));
 }
 
 // Of the two one-pixel differences along `step`, the one on the same surface (the smaller
@@ -352,8 +368,8 @@ fn occlusion_fs(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
 @fragment
 fn shade_fs(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<i32>(frag.xy);
-    let c = seen_at(p);
-    if c.w == 0.0 || g.occlusion_radius <= 0.0 {
+    let c = seen_z_at(p);
+    if c.y == 0.0 || g.occlusion_radius <= 0.0 {
         return vec4<f32>(1.0);
     }
     let size = vec2<i32>(textureDimensions(occlusion));
@@ -362,8 +378,8 @@ fn shade_fs(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     for (var dy = -2; dy < 2; dy++) {
         for (var dx = -2; dx < 2; dx++) {
             let q = p + vec2<i32>(dx, dy);
-            let s = seen_at(q);
-            if s.w == 1.0 && abs(s.z - c.z) < g.occlusion_radius {
+            let s = seen_z_at(q);
+            if s.y == 1.0 && abs(s.x - c.x) < g.occlusion_radius {
                 sum += textureLoad(occlusion, clamp(q, vec2<i32>(0), size - 1), 0).r;
                 weight += 1.0;
             }

@@ -5,11 +5,12 @@ use talus_render::figure::{self, evolution, evolution_size};
 use talus_render::plot::{PlotAxis, line_plot};
 
 #[test]
-fn wide_panels_are_stacked_in_one_column() {
-    assert_eq!(figure::evolution_columns((1280, 400)), 1);
-    assert_eq!(figure::evolution_columns((800, 400)), 1);
-    assert_eq!(figure::evolution_columns((799, 400)), 3);
-    assert_eq!(figure::evolution_columns((1280, 720)), 3);
+fn wide_panels_are_stacked_in_one_column_and_four_in_two_rows() {
+    assert_eq!(figure::evolution_columns((1280, 400), 5), 1);
+    assert_eq!(figure::evolution_columns((800, 400), 4), 1);
+    assert_eq!(figure::evolution_columns((799, 400), 5), 3);
+    assert_eq!(figure::evolution_columns((1280, 720), 3), 3);
+    assert_eq!(figure::evolution_columns((1280, 720), 4), 2);
 }
 
 #[test]
