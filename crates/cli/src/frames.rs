@@ -319,7 +319,7 @@ impl Framing {
     /// width, leaving out the 2 % outermost grains of each side, which roll away alone) with
     /// margins (`above`: room above the grains, in their height), the walls clipped at its
     /// top; with its size in pixels. In 3D the perspective camera keeps its direction, aimed
-    /// at the grains' box and as close as the box lets it ([`Framing::perspective_strip`]).
+    /// at the panels' grains and as close as they let it ([`Framing::perspective_strip`]).
     /// None in the other 3D views, and where a 2D strip would be higher than the frame (a
     /// pile higher than wide): the panels keep the run's framing.
     pub fn strip(
@@ -410,7 +410,7 @@ impl Framing {
         let centre = DVec3::new(axis[0], axis[1], 0.5 * (base + top));
         let forward =
             (DVec3::from(target.map(f64::from)) - DVec3::from(eye.map(f64::from))).normalize();
-        // back from the box's centre until its half width fits the frame's width
+        // back from the middle of what is seen until the disc fits the frame's width
         let tan_x = (0.5 * f64::from(fov_y_deg).to_radians()).tan() * w / h;
         let half_diagonal = (2.0 * r * r + (0.5 * (top - base)).powi(2)).sqrt();
         let eye = centre - forward * (1.15 * r / tan_x + half_diagonal);
@@ -423,9 +423,8 @@ impl Framing {
                 (0.0f64, f64::INFINITY, f64::NEG_INFINITY),
                 |(wide, lo, hi), &(p, radius)| {
                     let q = p - eye;
-                    let (depth, margin) = (q.dot(forward), radius);
-                    let (x, y) = (q.dot(right) / depth, q.dot(up) / depth);
-                    let m = margin / depth;
+                    let depth = q.dot(forward);
+                    let (x, y, m) = (q.dot(right) / depth, q.dot(up) / depth, radius / depth);
                     (wide.max(x.abs() + m), lo.min(y - m), hi.max(y + m))
                 },
             );

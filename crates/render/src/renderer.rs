@@ -321,7 +321,7 @@ impl Renderer {
             (&frame.grains[..], &frame.segments[..], &frame.triangles[..])
         };
         let ground = &frame.ground[..];
-        let depths = depth_range(&eye, grains, segments, &[ground, triangles].concat());
+        let depths = depth_range(&eye, grains, segments, [ground, triangles]);
         let proj = eye.projection(depths, height);
         let mean_radius = grains.iter().map(|g| g.radius).sum::<f32>() / grains.len().max(1) as f32;
         let globals = Globals {
@@ -485,12 +485,13 @@ fn centroid(points: &[[f32; 3]]) -> [f32; 3] {
     std::array::from_fn(|k| points.iter().map(|p| p[k]).sum::<f32>() / n)
 }
 
-/// View-depth interval `[near, far]` covered by everything drawn, `None` when nothing is.
+/// View-depth interval `[near, far]` covered by everything drawn (the ground's triangles and
+/// the others), `None` when nothing is.
 fn depth_range(
     eye: &Eye,
     grains: &[Grain],
     segments: &[Segment],
-    triangles: &[Triangle],
+    triangles: [&[Triangle]; 2],
 ) -> Option<(f32, f32)> {
     let spans = grains
         .iter()
@@ -500,7 +501,12 @@ fn depth_range(
                 .iter()
                 .flat_map(|s| [(s.a, s.width), (s.b, s.width)]),
         )
-        .chain(triangles.iter().flat_map(|t| t.p.map(|p| (p, 0.0))));
+        .chain(
+            triangles
+                .into_iter()
+                .flatten()
+                .flat_map(|t| t.p.map(|p| (p, 0.0))),
+        );
     spans
         .map(|(p, extent)| {
             let s = eye.depth(p);
