@@ -801,7 +801,7 @@ pub fn draw_slopes(
         above[up] += 2.0 * tick;
         frame.segments.push(segment(foot, above, WALL_PX, ink));
         let text = if s.angle_deg >= STANDING_DEG {
-            format!("{name}: standing ({:.0}\u{b0} flank)", s.angle_deg)
+            format!("{name}: standing block ({:.0}\u{b0} flank)", s.angle_deg)
         } else if s.se_deg.is_nan() {
             format!("{name}: a layer, {:.1}\u{b0} mean slope", s.angle_deg)
         } else {
