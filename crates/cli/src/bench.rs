@@ -300,15 +300,14 @@ pub fn time(case: Case, duration: Option<f64>, rest: f64, out: &Path) -> Result<
         let settle_s = summary.settle.map_or(0.0, |settled| settled.wall_s);
         (glue.meter, settle_s, s.dt)
     });
-    Ok(meter.timing(Timing {
+    Ok(Timing {
         name: case.name(),
         grains: case.grains,
         width_m,
         threads: rayon::current_num_threads(),
         settle_s,
-        simulated_s: (meter.lift_end - meter.rest_end) as f64 * dt,
-        ..Timing::default()
-    }))
+        ..meter.timing(dt)
+    })
 }
 
 /// What one step of a case did.
@@ -394,10 +393,11 @@ impl Meter {
         });
     }
 
-    /// `timing` with what the meter added up.
-    fn timing(&self, timing: Timing) -> Timing {
+    /// What the meter added up, of steps `dt` (s) long.
+    fn timing(&self, dt: f64) -> Timing {
         let steps = self.lift_end - self.rest_end;
         Timing {
+            simulated_s: steps as f64 * dt,
             steps,
             wall_s: self.wall_s,
             contacts: self.contacts as f64 / steps.max(1) as f64,
@@ -406,7 +406,7 @@ impl Meter {
             max_overlap_rel: self.max_overlap / self.r_min,
             unconverged: self.unconverged,
             rest: self.rest,
-            ..timing
+            ..Timing::default()
         }
     }
 }
@@ -485,7 +485,7 @@ mod tests {
         for k in 5..=7 {
             meter.step(k, &step(0.0, 10 * k, 10 * k));
         }
-        let t = meter.timing(Timing::default());
+        let t = meter.timing(1e-4);
         // the rest's second half: steps 3 and 4, E = 3 + 4 J over 2 steps, M = 2 kg
         let rest = t.rest.unwrap();
         assert!((rest.rms_speed - (2.0 * 7.0 / 2.0 / 2.0f64).sqrt()).abs() < 1e-15);
@@ -493,6 +493,7 @@ mod tests {
         // the lift alone: 50 + 60 + 70 updates of 10 contacts a step (6 sweeps), the solve's
         // 70 - 40 ms
         assert_eq!(t.steps, 3);
+        assert!((t.simulated_s - 3e-4).abs() < 1e-15, "{} s", t.simulated_s);
         assert_eq!(t.contacts, 10.0);
         assert_eq!(t.sweeps, 6.0);
         assert!((t.ns_per_update - 30e6 / 180.0).abs() < 1e-6);
