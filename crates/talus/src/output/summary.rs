@@ -31,6 +31,9 @@ pub struct FinalState {
     pub angle_left_flank_deg: f64,
     /// Flank angle right of the axis (deg).
     pub angle_right_flank_deg: f64,
+    /// Mean of the azimuthal sectors' flank angles, in 3D (deg; NaN in 2D): steadier than
+    /// one half-space's.
+    pub angle_sectors_flank_mean_deg: f64,
     /// Height of the pile on the axis (m).
     pub height_m: f64,
     /// Packing fraction of the pile.
@@ -119,6 +122,7 @@ impl Summary {
                 angle_right_extreme_deg: last.angle_right_extreme_deg,
                 angle_left_flank_deg: last.angle_left_flank_deg,
                 angle_right_flank_deg: last.angle_right_flank_deg,
+                angle_sectors_flank_mean_deg: last.angle_sectors_flank_mean_deg,
                 height_m: last.height_m,
                 packing_fraction: last.packing_fraction,
                 coordination: last.coordination_no_rattlers,
@@ -214,6 +218,7 @@ mod tests {
             angle_right_extreme_deg: 0.0,
             angle_left_flank_deg: 0.0,
             angle_right_flank_deg: 0.0,
+            angle_sectors_flank_mean_deg: 0.0,
             height_m: 0.0,
             packing_fraction: 0.0,
             coordination: 0.0,

@@ -481,6 +481,7 @@ macro_rules! with_final_values {
             angle_right_extreme_deg,
             angle_left_flank_deg,
             angle_right_flank_deg,
+            angle_sectors_flank_mean_deg,
             height_m,
             packing_fraction,
             coordination,
