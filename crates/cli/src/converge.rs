@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use talus_render::plot::PlotAxis;
+use talus_render::plot::{Chart, PlotAxis};
 use toml::Value;
 
 use crate::sweep::{self, Axis, PointResult, SweepOptions};
@@ -351,9 +351,19 @@ fn table(scenario: &Path, study: &Study, settings: &[Setting], converged: Option
 
 /// `angle_vs_tolerance.png`: the mean fitted and flank angles (left and right averaged), and
 /// in 3D the sectors' mean flank, against the tolerance on a log axis, a line of each per
-/// time step.
+/// time step; over several seeds, with the standard error of each mean as a bar.
 fn plot_angles(study: &Study, settings: &[Setting], path: &Path) -> Result<()> {
-    let mut series = Vec::new();
+    let seeds = study.seeds.len();
+    // the standard error of a mean over the seeds (none with one seed); the two sides'
+    // spreads are pooled as those of independent values, one flank not holding up the other
+    let error = |spread: f64| {
+        if seeds > 1 {
+            spread / (seeds as f64).sqrt()
+        } else {
+            0.0
+        }
+    };
+    let (mut series, mut errors) = (Vec::new(), Vec::new());
     for (dt, group) in study.dts.iter().zip(settings.chunks(study.tols.len())) {
         for (method, left, right) in [
             ("fit", "angle_left_fit_deg", "angle_right_fit_deg"),
@@ -364,24 +374,40 @@ fn plot_angles(study: &Study, settings: &[Setting], path: &Path) -> Result<()> {
                 .map(|s| (s.tol, 0.5 * (s.mean_of(left) + s.mean_of(right))))
                 .collect();
             series.push((format!("{method}, dt = {dt:e} s"), points));
+            let pooled = |s: &Setting| 0.5 * s.spread_of(left).hypot(s.spread_of(right));
+            errors.push(group.iter().map(|s| error(pooled(s))).collect());
         }
-        let sectors: Vec<(f64, f64)> = group
+        let sectors = "angle_sectors_flank_mean_deg";
+        let measured: Vec<&Setting> = group
             .iter()
-            .map(|s| (s.tol, s.mean_of("angle_sectors_flank_mean_deg")))
-            .filter(|p| p.1.is_finite())
+            .filter(|s| s.mean_of(sectors).is_finite())
             .collect();
-        if !sectors.is_empty() {
-            series.push((format!("sectors' flank, dt = {dt:e} s"), sectors));
+        if !measured.is_empty() {
+            let points = measured.iter().map(|s| (s.tol, s.mean_of(sectors)));
+            series.push((format!("sectors' flank, dt = {dt:e} s"), points.collect()));
+            errors.push(
+                measured
+                    .iter()
+                    .map(|s| error(s.spread_of(sectors)))
+                    .collect(),
+            );
         }
     }
-    let image = talus_render::plot::line_plot(
-        "final angles against the solver's tolerance",
-        PlotAxis::log(study.key),
-        PlotAxis::linear("angle, left and right averaged (deg)"),
-        &series,
-        crate::figures::PLOT_SIZE,
-    )
-    .with_context(|| format!("cannot draw {}", path.display()))?;
+    let title = match seeds {
+        0 | 1 => String::from("final angles against the solver's tolerance"),
+        n => {
+            format!("final angles, ± standard error of {n} seeds")
+        }
+    };
+    let chart = Chart {
+        title: &title,
+        x: PlotAxis::log(study.key),
+        y: PlotAxis::linear("angle, left and right averaged (deg)"),
+        series: &series,
+        errors: &errors,
+    };
+    let image = talus_render::plot::panels(&[chart], 1, crate::figures::PLOT_SIZE)
+        .with_context(|| format!("cannot draw {}", path.display()))?;
     crate::store::save_png(&image, path)
 }
 

@@ -348,6 +348,7 @@ impl Plot {
             x: PlotAxis::linear("t (s)"),
             y,
             series: &self.series,
+            errors: &[],
         }
     }
 }

@@ -80,6 +80,9 @@ pub struct Chart<'a> {
     pub y: PlotAxis<'a>,
     /// The series, each drawn as a line and named in the legend.
     pub series: &'a [(String, Vec<(f64, f64)>)],
+    /// Error bars: `errors[i][j]` is the half-height of the bar at point `j` of series `i`;
+    /// a series with no entry here, or a bar of 0, has none.
+    pub errors: &'a [Vec<f64>],
 }
 
 /// Draws the named `series` of `(x, y)` points as lines with a legend into an image of
@@ -97,6 +100,7 @@ pub fn line_plot(
         x,
         y,
         series,
+        errors: &[],
     };
     panels(&[chart], 1, size)
 }
@@ -140,17 +144,26 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 /// Draws `chart` into `area`, on the axes' scales.
 fn draw_chart(area: &Area, chart: &Chart, font_px: f64) -> Result<(), Box<dyn std::error::Error>> {
     let (x, y) = (chart.x, chart.y);
-    let shown: Vec<(&str, Vec<(f64, f64)>)> = chart
+    let shown: Vec<(&str, Vec<Point>)> = chart
         .series
         .iter()
-        .map(|(name, points)| {
-            let points = points.iter().copied();
-            let shown = points.filter(|&(px, py)| x.shows(px) && y.shows(py));
+        .enumerate()
+        .map(|(i, (name, points))| {
+            let errors = chart.errors.get(i).map_or(&[][..], Vec::as_slice);
+            let error = |j: usize| errors.get(j).copied().filter(|e| e.is_finite());
+            let points = points.iter().enumerate().map(|(j, &(px, py))| Point {
+                x: px,
+                y: py,
+                error: error(j).unwrap_or(0.0),
+            });
+            let shown = points.filter(|p| x.shows(p.x) && y.shows(p.y));
             (name.as_str(), shown.collect())
         })
         .collect();
-    let x_range = x.range(shown.iter().flat_map(|(_, p)| p.iter().map(|p| p.0)));
-    let y_range = y.range(shown.iter().flat_map(|(_, p)| p.iter().map(|p| p.1)));
+    let points = || shown.iter().flat_map(|(_, p)| p.iter());
+    let x_range = x.range(points().map(|p| p.x));
+    let bar_ends = points().flat_map(|p| [p.y - p.error, p.y + p.error]);
+    let y_range = y.range(bar_ends.filter(|&v| y.shows(v)));
     let labels = Labels {
         title: chart.title,
         x: x.label,
@@ -201,6 +214,14 @@ fn tick_text(v: f64, scientific: bool, log: bool) -> String {
     }
 }
 
+/// A point drawn, with the half-height of its error bar (0: none).
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    x: f64,
+    y: f64,
+    error: f64,
+}
+
 /// A series with at most this many points is drawn with a marker at each.
 const MARKED_POINTS: usize = 12;
 
@@ -209,7 +230,7 @@ fn draw<X, Y>(
     labels: &Labels,
     x_range: X,
     y_range: Y,
-    series: &[(&str, Vec<(f64, f64)>)],
+    series: &[(&str, Vec<Point>)],
 ) -> Result<(), Box<dyn std::error::Error>>
 where
     X: AsRangedCoord<Value = f64>,
@@ -221,8 +242,16 @@ where
     // the legend goes right of the data, in a margin as wide as its longest name; a lone
     // series is the chart's title and needs none
     let legend = if series.len() > 1 { series } else { &[] };
-    let longest = legend.iter().map(|(name, _)| name.chars().count()).max();
-    let legend_px = longest.map_or(0.0, |n| 0.6 * font_px * n as f64 + 3.0 * font_px);
+    let text_style = TextStyle::from((FAMILY, font_px).into_font());
+    let mut longest = 0;
+    for (name, _) in legend {
+        longest = longest.max(area.estimate_text_size(name, &text_style)?.0);
+    }
+    let legend_px = if legend.is_empty() {
+        0.0
+    } else {
+        f64::from(longest) + 3.5 * font_px
+    };
     let mut chart = ChartBuilder::on(area)
         .caption(labels.title, (FAMILY, 1.3 * font_px))
         .margin(font_px)
@@ -241,6 +270,7 @@ where
     if labels.scientific.0 || labels.log.0 {
         mesh.x_label_formatter(&x_text);
     }
+
     if labels.scientific.1 || labels.log.1 {
         mesh.y_label_formatter(&y_text);
     }
@@ -248,13 +278,18 @@ where
     for (i, (_, points)) in series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
         chart.draw_series(LineSeries::new(
-            points.iter().copied(),
+            points.iter().map(|p| (p.x, p.y)),
             color.stroke_width(2),
         ))?;
         if points.len() <= MARKED_POINTS {
-            let marker = |&p| Circle::new(p, 4, color.filled());
+            let marker = |p: &Point| Circle::new((p.x, p.y), 4, color.filled());
             chart.draw_series(points.iter().map(marker))?;
         }
+        let bar = |p: &Point| {
+            let ends = (p.y - p.error, p.y + p.error);
+            ErrorBar::new_vertical(p.x, ends.0, p.y, ends.1, color.stroke_width(2), 10)
+        };
+        chart.draw_series(points.iter().filter(|p| p.error > 0.0).map(bar))?;
     }
     // plotters clips its own legend to the data's area: drawn here beside it instead
     let (right, top) = {
@@ -274,8 +309,7 @@ where
             [(x, y), (x + 2 * font_px as i32, y)],
             color.stroke_width(2),
         ))?;
-        let style =
-            TextStyle::from((FAMILY, font_px).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+        let style = text_style.pos(Pos::new(HPos::Left, VPos::Center));
         area.draw_text(name, &style, (x + (2.5 * font_px) as i32, y))?;
     }
     Ok(())

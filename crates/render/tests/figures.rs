@@ -2,7 +2,7 @@
 
 use image::{Rgba, RgbaImage};
 use talus_render::figure::{self, evolution, evolution_size};
-use talus_render::plot::{PlotAxis, line_plot};
+use talus_render::plot::{Chart, PlotAxis, line_plot, panels};
 
 #[test]
 fn wide_panels_are_stacked_in_one_column_and_four_in_two_rows() {
@@ -118,4 +118,35 @@ fn a_log_axis_leaves_out_the_values_it_cannot_show() {
     )
     .expect("plot");
     assert_png_reads_back(&plot, &path, (640, 400));
+}
+
+#[test]
+fn error_bars_are_drawn_in_their_series_colour_within_the_chart() {
+    let series = vec![(
+        "angle".to_string(),
+        vec![(1e-8, 30.0), (3e-8, 31.0), (1e-7, 30.5)],
+    )];
+    let errors = vec![vec![1.0, 2.0, 0.0]];
+    let draw = |errors: &[Vec<f64>]| {
+        let chart = Chart {
+            title: "angles",
+            x: PlotAxis::log("tol"),
+            y: PlotAxis::linear("angle (deg)"),
+            series: &series,
+            errors,
+        };
+        panels(&[chart], 1, (640, 400)).expect("plot")
+    };
+    // the most pixels of the series' colour (Tableau blue) in one column of the image
+    let tallest = |plot: &RgbaImage| {
+        let mut counts = vec![0u32; plot.width() as usize];
+        for (x, _, p) in plot.enumerate_pixels() {
+            counts[x as usize] += u32::from(p.0[..3] == [0x1f, 0x77, 0xb4]);
+        }
+        counts.into_iter().max().unwrap_or(0)
+    };
+    // the line and its markers are a few pixels tall in any column; the 2-degree bar, on an
+    // axis widened to hold it (29 to 33 degrees), most of the chart's height
+    let (bare, barred) = (tallest(&draw(&[])), tallest(&draw(&errors)));
+    assert!(bare < 30 && barred > 150, "{bare} {barred}");
 }
