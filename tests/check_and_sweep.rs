@@ -107,6 +107,49 @@ fn sweep_runs_every_point_and_writes_its_table_and_plot() {
     assert!(csv.lines().nth(2).unwrap().starts_with("0.3,"), "{csv}");
 }
 
+/// `summary.json`'s final state hash in the run folder `dir`.
+fn state_hash(dir: &Path) -> String {
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    json["final"]["state_hash"].as_str().unwrap().to_owned()
+}
+
+#[test]
+fn sweep_goes_on_with_a_point_stopped_after_a_checkpoint() {
+    let dir = setup("cli-sweep-resume", None);
+    let text = std::fs::read_to_string(dir.join("pile.toml")).unwrap();
+    let sweep = |duration: &str, out: &str| {
+        let scenario = text.replace("duration = 0.25", &format!("duration = {duration}"));
+        std::fs::write(dir.join("pile.toml"), scenario).unwrap();
+        let args = ["sweep", "pile.toml", "--set", "mu=0.2", "--out", out];
+        let (ok, text) = talus(&dir, &args);
+        assert!(ok, "{text}");
+        text
+    };
+    sweep("0.2", "whole");
+    // the same point run to 0.1 s is the 0.2 s run stopped at its checkpoint of 0.1 s, as a
+    // kill would leave it: its scenario the 0.2 s one's, no summary
+    sweep("0.1", "parts");
+    let (whole, parts) = (dir.join("whole/point-000"), dir.join("parts/point-000"));
+    std::fs::copy(whole.join("scenario.toml"), parts.join("scenario.toml")).unwrap();
+    std::fs::remove_file(parts.join("summary.json")).unwrap();
+    std::fs::write(parts.join("log.txt"), "the first part's log\n").unwrap();
+
+    let text = sweep("0.2", "parts");
+    assert!(text.contains("1 points (0 already run)"), "{text}");
+    assert_eq!(
+        state_hash(&parts),
+        state_hash(&whole),
+        "not the uninterrupted run's end"
+    );
+    let log = std::fs::read_to_string(parts.join("log.txt")).unwrap();
+    let ended = format!("(state {})", state_hash(&whole));
+    assert!(
+        log.starts_with("the first part's log\n") && log.contains(&ended),
+        "the point ran from the start, or its log was not added to: {log}"
+    );
+}
+
 #[test]
 fn converge_runs_the_tolerances_and_steps_and_writes_the_table_and_plot() {
     let dir = setup("cli-converge", None);

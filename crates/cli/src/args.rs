@@ -79,7 +79,9 @@ pub(crate) enum Command {
         threads: Option<usize>,
     },
     /// Run a scenario over the grid of values of one or more keys, as parallel `talus run`
-    /// processes: writes sweep.csv (a row per point) and sweep.png (the final angles).
+    /// processes: writes sweep.csv (a row per point) and sweep.png (the final angles). Points
+    /// already run in the folder are not run again; a point stopped part-way goes on from its
+    /// checkpoint.
     Sweep {
         /// The scenario (TOML).
         scenario: PathBuf,
@@ -100,7 +102,8 @@ pub(crate) enum Command {
     /// How a scenario's final angles, height and packing depend on the solver's tolerance and
     /// the time step: a sweep over both (and over seeds when given), then converge.md (the
     /// table, each setting's change to the next tighter one, the verdict) and
-    /// angle_vs_tolerance.png. Points already run in the folder are not run again.
+    /// angle_vs_tolerance.png. Points already run in the folder are not run again; a point
+    /// stopped part-way goes on from its checkpoint.
     Converge {
         /// The scenario (TOML).
         scenario: PathBuf,

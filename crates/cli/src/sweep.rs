@@ -15,6 +15,7 @@ use toml::Value;
 
 use crate::check::{final_of, number, read_summary};
 use crate::engine::Scenario;
+use crate::run::Start;
 
 /// Short names of keys for `--set`: `(alias, dotted path)`.
 pub const ALIASES: &[(&str, &str)] = &[
@@ -143,7 +144,8 @@ pub struct SweepReport {
 /// most `options.jobs` processes at once, then writes `sweep.csv` and `sweep.png`. Every point
 /// is checked before any runs: a key not in the scenario, nor an optional key of its format,
 /// is an error naming it. A point whose folder holds the completed run of the same scenario
-/// text (an interrupted or extended sweep) is not run again.
+/// text (an interrupted or extended sweep) is not run again; one whose run of it was stopped
+/// after its first checkpoint goes on from there (`talus run --resume`).
 pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<SweepReport> {
     if axes.is_empty() {
         bail!("nothing to sweep: give --set KEY=v1,v2,...");
@@ -172,12 +174,16 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
         let text = point_text(scenario, &base, &settings)?;
         let dir = options.out.join(format!("point-{k:03}"));
         let file = dir.join("scenario.toml");
-        if !completed(&dir, &text) {
-            std::fs::create_dir_all(&dir)
-                .with_context(|| format!("cannot create {}", dir.display()))?;
-            std::fs::write(&file, text)
-                .with_context(|| format!("cannot write {}", file.display()))?;
-            to_run.push(dir.clone());
+        match progress(&dir, &text) {
+            Progress::Completed => {}
+            Progress::Stopped => to_run.push((dir.clone(), Start::Resume)),
+            Progress::None => {
+                std::fs::create_dir_all(&dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+                std::fs::write(&file, text)
+                    .with_context(|| format!("cannot write {}", file.display()))?;
+                to_run.push((dir.clone(), Start::Replace));
+            }
         }
         dirs.push(dir);
     }
@@ -200,14 +206,33 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
     })
 }
 
-/// Whether `dir` holds a completed run of the scenario `text`.
-fn completed(dir: &Path, text: &str) -> bool {
+/// How far a point's folder holds the run of its scenario.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Progress {
+    /// No run of this scenario text: it runs from the start.
+    None,
+    /// Stopped (killed or interrupted) after a checkpoint: it goes on from there.
+    Stopped,
+    /// Completed: it is not run again.
+    Completed,
+}
+
+/// How far `dir` holds a run of the scenario `text`.
+fn progress(dir: &Path, text: &str) -> Progress {
     let same = std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text);
     let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
     let status = serde_json::from_str::<serde_json::Value>(&summary)
         .ok()
         .and_then(|json| json.get("status").cloned());
-    same && status.is_some_and(|s| s == "completed")
+    if !same {
+        Progress::None
+    } else if status.is_some_and(|s| s == "completed") {
+        Progress::Completed
+    } else if dir.join(talus2d::output::CHECKPOINT).exists() {
+        Progress::Stopped
+    } else {
+        Progress::None
+    }
 }
 
 /// The results of the run in `dir`, made with `settings`.
@@ -348,7 +373,7 @@ fn coerce(old: &Value, new: &Value) -> Value {
 
 /// Runs `talus run --no-render` on each `dir/scenario.toml`, at most `options.jobs` at once,
 /// each with its share of the cores.
-fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<()> {
+fn run_points(dirs: &[(PathBuf, Start)], options: &SweepOptions) -> Result<()> {
     let jobs = options.jobs.clamp(1, dirs.len().max(1));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = (cores / jobs).max(1).to_string();
@@ -363,8 +388,10 @@ fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<()> {
             scope.spawn(|| {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(dir) = dirs.get(k) else { break };
-                    let result = run_point(&options.exe, dir, &threads);
+                    let Some((dir, start)) = dirs.get(k) else {
+                        break;
+                    };
+                    let result = run_point(&options.exe, dir, *start, &threads);
                     results.lock().expect("no worker panics")[k] = Some(result);
                     bar.inc(1);
                 }
@@ -384,17 +411,31 @@ fn run_points(dirs: &[PathBuf], options: &SweepOptions) -> Result<()> {
     Ok(())
 }
 
-/// Runs one point, its output in `dir/log.txt`.
-fn run_point(exe: &Path, dir: &Path, threads: &str) -> Result<()> {
+/// Runs one point, from the start (`Start::Replace`) or from its checkpoint
+/// (`Start::Resume`), its output in `dir/log.txt` (added to, when it goes on).
+fn run_point(exe: &Path, dir: &Path, start: Start, threads: &str) -> Result<()> {
     let log_path = dir.join("log.txt");
-    let log = std::fs::File::create(&log_path)
+    let resume = start == Start::Resume;
+    let log = std::fs::OpenOptions::new()
+        .create(true)
+        .append(resume)
+        .write(true)
+        .truncate(!resume)
+        .open(&log_path)
         .with_context(|| format!("cannot write {}", log_path.display()))?;
-    let status = Command::new(exe)
-        .arg("run")
-        .arg(dir.join("scenario.toml"))
-        .arg("--out")
-        .arg(dir)
-        .args(["--no-render", "--force", "--threads", threads])
+    let mut command = Command::new(exe);
+    command.arg("run");
+    if resume {
+        command.arg("--resume").arg(dir);
+    } else {
+        command
+            .arg(dir.join("scenario.toml"))
+            .arg("--out")
+            .arg(dir)
+            .arg("--force");
+    }
+    let status = command
+        .args(["--no-render", "--threads", threads])
         .stdin(Stdio::null())
         .stdout(log.try_clone().context("cannot share the log")?)
         .stderr(log)
