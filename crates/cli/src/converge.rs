@@ -395,9 +395,7 @@ fn plot_angles(study: &Study, settings: &[Setting], path: &Path) -> Result<()> {
     }
     let title = match seeds {
         0 | 1 => String::from("final angles against the solver's tolerance"),
-        n => {
-            format!("final angles, ± standard error of {n} seeds")
-        }
+        n => format!("final angles, ± standard error of {n} seeds"),
     };
     let chart = Chart {
         title: &title,

@@ -220,13 +220,14 @@ enum Progress {
 /// How far `dir` holds a run of the scenario `text`.
 fn progress(dir: &Path, text: &str) -> Progress {
     let same = std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text);
+    if !same {
+        return Progress::None;
+    }
     let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
     let status = serde_json::from_str::<serde_json::Value>(&summary)
         .ok()
         .and_then(|json| json.get("status").cloned());
-    if !same {
-        Progress::None
-    } else if status.is_some_and(|s| s == "completed") {
+    if status.is_some_and(|s| s == "completed") {
         Progress::Completed
     } else if dir.join(talus2d::output::CHECKPOINT).exists() {
         Progress::Stopped

@@ -270,7 +270,6 @@ where
     if labels.scientific.0 || labels.log.0 {
         mesh.x_label_formatter(&x_text);
     }
-
     if labels.scientific.1 || labels.log.1 {
         mesh.y_label_formatter(&y_text);
     }
