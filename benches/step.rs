@@ -36,7 +36,7 @@ macro_rules! bench_dim {
                             $talus::solver::solve(
                                 bodies,
                                 contacts,
-                                $talus::solver::Tolerance::Impulse(0.0),
+                                $talus::solver::Scheme::FullSweeps { impulse_tol: 0.0 },
                                 f64::INFINITY,
                                 SWEEPS,
                             )

@@ -201,6 +201,9 @@ pub struct Timing {
     /// Wall-clock time of the `nscd_solve` system over its contact updates (ns): the NLGS
     /// kernel with the contact preparation and the push-out, an upper bound of the kernel's.
     pub ns_per_update: f64,
+    /// Wall-clock time of the `nscd_solve` system over its contacts and steps (ns): what a
+    /// contact costs a step, whatever the sweeps, the figure that users feel.
+    pub ns_per_contact_step: f64,
     /// Largest overlap at the end of a step over the smallest radius.
     pub max_overlap_rel: f64,
     /// Steps whose solve did not converge.
@@ -403,6 +406,7 @@ impl Meter {
             contacts: self.contacts as f64 / steps.max(1) as f64,
             sweeps: self.updates as f64 / self.contacts.max(1) as f64,
             ns_per_update: 1e9 * self.solve_s / self.updates.max(1) as f64,
+            ns_per_contact_step: 1e9 * self.solve_s / self.contacts.max(1) as f64,
             max_overlap_rel: self.max_overlap / self.r_min,
             unconverged: self.unconverged,
             rest: self.rest,
@@ -420,14 +424,14 @@ fn solve_time(systems: &[(String, Duration, u64)]) -> Duration {
 }
 
 /// The header of [`row`].
-pub const HEADER: &str = "case,grains,threads,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,max_overlap_rel,unconverged_steps,rest_rms_speed,rest_max_displacement_rel";
+pub const HEADER: &str = "case,grains,threads,width_m,settle_s,simulated_s,steps,wall_s,wall_s_per_simulated_s,contacts_per_step,sweeps_per_step,ns_per_update,ns_per_contact_step,max_overlap_rel,unconverged_steps,rest_rms_speed,rest_max_displacement_rel";
 
 /// A case's line of `bench.csv` and of the printed table.
 pub fn row(t: &Timing) -> String {
     let mut line = String::new();
     write!(
         line,
-        "{},{},{},{:.6},{:.1},{:.3},{},{:.1},{:.1},{:.0},{:.2},{:.1},{:.2e},{}",
+        "{},{},{},{:.6},{:.1},{:.3},{},{:.1},{:.1},{:.0},{:.2},{:.1},{:.0},{:.2e},{}",
         t.name,
         t.grains,
         t.threads,
@@ -440,6 +444,7 @@ pub fn row(t: &Timing) -> String {
         t.contacts,
         t.sweeps,
         t.ns_per_update,
+        t.ns_per_contact_step,
         t.max_overlap_rel,
         t.unconverged
     )
@@ -497,6 +502,7 @@ mod tests {
         assert_eq!(t.contacts, 10.0);
         assert_eq!(t.sweeps, 6.0);
         assert!((t.ns_per_update - 30e6 / 180.0).abs() < 1e-6);
+        assert!((t.ns_per_contact_step - 30e6 / 30.0).abs() < 1e-6);
         assert!((t.max_overlap_rel - 70e-9 / 1e-3).abs() < 1e-15);
         assert_eq!(t.unconverged, 3);
     }

@@ -13,7 +13,7 @@
 //! kinetic energy behind.
 
 use super::{
-    BodyVelocity, Contact, ContactKey, Impulse, SolverBodies, Tolerance, WarmStart, pair_key, solve,
+    BodyVelocity, Contact, ContactKey, Impulse, Scheme, SolverBodies, WarmStart, pair_key, solve,
 };
 use crate::materials::MaterialTable;
 use crate::math::{ANG_ZERO, Vector, pose, rolling_part, rotate};
@@ -100,11 +100,17 @@ pub fn step(
     step
 }
 
-/// The stopping rule of the NLGS for a step of `dt` seconds.
-fn tolerance(solver: &SolverParams, dt: f64) -> Tolerance {
+/// The NLGS scheme of the settings for a step of `dt` seconds: the active set where a
+/// displacement tolerance is set, full sweeps to the impulse tolerance otherwise.
+fn scheme(solver: &SolverParams, dt: f64) -> Scheme {
     match solver.displacement_tol {
-        Some(tol) => Tolerance::Displacement { tol, dt },
-        None => Tolerance::Impulse(solver.tol),
+        Some(displacement_tol) => Scheme::ActiveSet {
+            displacement_tol,
+            dt,
+        },
+        None => Scheme::FullSweeps {
+            impulse_tol: solver.tol,
+        },
     }
 }
 
@@ -167,7 +173,7 @@ fn sub_step(
     let report = solve(
         bodies,
         contacts,
-        tolerance(&params.solver, dt),
+        scheme(&params.solver, dt),
         overlap_tol / dt,
         params.solver.max_iter,
     );
@@ -251,7 +257,7 @@ fn push_out(
     solve(
         bodies,
         &mut overlapping,
-        tolerance(&params.solver, dt),
+        scheme(&params.solver, dt),
         // its own bias is the overlap it removes, a part of it in this step
         f64::INFINITY,
         params.solver.max_iter,
