@@ -214,6 +214,18 @@ pub enum RenderError {
     /// The adapter refused to create a device.
     #[error("could not create a wgpu device: {0}")]
     Device(String),
+    /// The device refused a shader, a pipeline or a command (wgpu's validation, or a
+    /// shader its backend cannot translate).
+    #[error(
+        "the graphics adapter failed: {error} (adapter: {adapter}; \
+         TALUS_WGPU_BACKEND=vulkan or =gl picks another backend)"
+    )]
+    Gpu {
+        /// The adapter, as [`Renderer::adapter_info`] names it.
+        adapter: String,
+        /// What the device reported, on one line.
+        error: String,
+    },
     /// The frame cannot be rendered as asked (zero or oversized image).
     #[error("invalid frame: {0}")]
     InvalidFrame(String),

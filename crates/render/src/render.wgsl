@@ -265,7 +265,9 @@ fn triangle_fs(in: TriangleOut) -> @location(0) vec4<f32> {
 
 // ---- ambient occlusion (3D) --------------------------------------------------------------------
 
-@group(1) @binding(0) var depth: texture_depth_2d;
+// The depth buffer, bound as an unfilterable float texture rather than `texture_depth_2d`:
+// WebGPU allows either for Depth32Float, and GLSL (wgpu's GL backend) can load only this one.
+@group(1) @binding(0) var depth: texture_2d<f32>;
 
 // Samples of the occlusion's disc around each pixel.
 const OCCLUSION_SAMPLES = 16u;
@@ -281,7 +283,7 @@ fn occlusion_vs(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> 
 fn clip_at(p: vec2<i32>) -> vec4<f32> {
     let size = vec2<i32>(textureDimensions(depth));
     let q = clamp(p, vec2<i32>(0), size - 1);
-    let d = textureLoad(depth, q, 0);
+    let d = textureLoad(depth, q, 0).r;
     return vec4<f32>(
         (f32(q.x) + 0.5) / f32(size.x) * 2.0 - 1.0,
         1.0 - (f32(q.y) + 0.5) / f32(size.y) * 2.0,

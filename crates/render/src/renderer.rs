@@ -1,6 +1,6 @@
 //! The off-screen wgpu renderer: adapter selection, pipelines, reused buffers, read-back.
 
-use std::sync::mpsc;
+use std::sync::{Arc, Mutex, PoisonError, mpsc};
 
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -63,6 +63,8 @@ pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
+    /// The first error the device reported since [`Renderer::check`] last looked.
+    errors: Arc<Mutex<Option<String>>>,
     max_dimension: u32,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -160,6 +162,21 @@ impl Renderer {
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
+        // wgpu's default handler of the device's errors (a shader its backend cannot
+        // translate, a failed validation) panics; they are kept instead, for `check`, on one
+        // line: "Validation Error: In Device::create_render_pipeline, label = ...: ...".
+        let errors = Arc::new(Mutex::new(None));
+        let slot = Arc::clone(&errors);
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let text = e.to_string();
+            let line: Vec<&str> = text
+                .lines()
+                .map(|l| l.trim().trim_end_matches(':'))
+                .filter(|l| !l.is_empty() && *l != "Caused by")
+                .collect();
+            let mut slot = slot.lock().unwrap_or_else(PoisonError::into_inner);
+            slot.get_or_insert_with(|| line.join(": "));
+        }));
 
         let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("globals"),
@@ -197,12 +214,13 @@ impl Renderer {
             },
             count: None,
         };
-        let depth = texture(0, wgpu::TextureSampleType::Depth);
+        // The depth buffer too is read as unfilterable floats: GLSL cannot load a depth texture.
+        let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
+        let depth = texture(0, unfiltered);
         let depth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("depth"),
             entries: &[depth],
         });
-        let unfiltered = wgpu::TextureSampleType::Float { filterable: false };
         let smooth_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("smooth"),
             entries: &[depth, texture(1, unfiltered)],
@@ -266,8 +284,9 @@ impl Renderer {
             false,
             wgpu::CompareFunction::LessEqual,
         );
-        Ok(Renderer {
+        let renderer = Renderer {
             info: adapter.get_info(),
+            errors,
             max_dimension: limits.max_texture_dimension_2d,
             globals,
             bind_group,
@@ -291,6 +310,23 @@ impl Renderer {
             triangles: Vec::new(),
             device,
             queue,
+        };
+        renderer.check()?;
+        Ok(renderer)
+    }
+
+    /// Fails with the first error the device reported since the last check, if any.
+    fn check(&self) -> Result<(), RenderError> {
+        let error = self
+            .errors
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take();
+        error.map_or(Ok(()), |error| {
+            Err(RenderError::Gpu {
+                adapter: self.adapter_info(),
+                error,
+            })
         })
     }
 
@@ -409,8 +445,10 @@ impl Renderer {
             target.color.size(),
         );
         queue.submit([encoder.finish()]);
+        self.check()?;
 
         let mut img = target.read_back(device)?;
+        self.check()?;
         overlay::draw_labels(&mut img, &frame.labels);
         if let Some(key) = &frame.key {
             overlay::draw_key(&mut img, key);
@@ -837,5 +875,41 @@ impl Target {
         self.staging.unmap();
         image::RgbaImage::from_raw(self.width, self.height, pixels)
             .ok_or_else(|| RenderError::Readback("pixel buffer of the wrong size".into()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An error of the device (here a texture of no size) is the next check's `Err`, once,
+    /// rather than wgpu's default panic.
+    #[test]
+    fn device_errors_are_returned_not_panicked() {
+        let renderer = Renderer::new().unwrap_or_else(|e| panic!("{e}"));
+        let _empty = renderer.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("empty"),
+            size: wgpu::Extent3d {
+                width: 0,
+                ..Default::default()
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        match renderer.check() {
+            Err(e @ RenderError::Gpu { .. }) => {
+                let message = e.to_string();
+                assert!(
+                    message.contains("empty") && !message.contains('\n'),
+                    "{message}"
+                );
+            }
+            other => panic!("expected the texture's error, got {other:?}"),
+        }
+        renderer.check().expect("reported once");
     }
 }

@@ -1,10 +1,12 @@
 //! A tiny 2D scene against a committed reference image, rendered on Vulkan's CPU adapter
-//! (Mesa lavapipe). Regenerate the reference with
+//! (Mesa lavapipe), and the same scene on GL's (Mesa llvmpipe). Regenerate the reference with
 //! `TALUS_BLESS=1 cargo test -p talus-render --test golden_2d`.
 
 mod support;
 
-use support::{assert_matches_reference, lavapipe, scale_bar, time_stamp};
+use support::{
+    assert_matches_reference, assert_near_reference, gl, lavapipe, scale_bar, time_stamp,
+};
 use talus_render::{Camera, Frame, Grain, Segment, palette};
 
 fn scene() -> Frame {
@@ -46,6 +48,15 @@ fn scene_2d_matches_reference_image() {
     let renderer = &mut lavapipe();
     let img = renderer.render(&scene()).expect("render");
     assert_matches_reference(renderer, &img, "scene_2d");
+}
+
+/// wgpu's GL backend draws the scene as Vulkan does (issue 40: the renderer works on every
+/// backend wgpu offers).
+#[test]
+fn scene_2d_on_gl_matches_reference_image() {
+    let Some(renderer) = &mut gl() else { return };
+    let img = renderer.render(&scene()).expect("render");
+    assert_near_reference(renderer, &img, "scene_2d");
 }
 
 #[test]

@@ -1,11 +1,13 @@
 //! A small 3D heap on a floor, in perspective and from the side (cut-away), against committed
-//! reference images rendered on Vulkan's CPU adapter (Mesa lavapipe); and the ambient
-//! occlusion's contact shadow. Regenerate the references with
+//! reference images rendered on Vulkan's CPU adapter (Mesa lavapipe), and on GL's (Mesa
+//! llvmpipe); and the ambient occlusion's contact shadow. Regenerate the references with
 //! `TALUS_BLESS=1 cargo test -p talus-render --test golden_3d`.
 
 mod support;
 
-use support::{assert_matches_reference, lavapipe, scale_bar, time_stamp};
+use support::{
+    assert_matches_reference, assert_near_reference, gl, lavapipe, scale_bar, time_stamp,
+};
 use talus_render::{Camera, Frame, Grain, Segment, Triangle, palette};
 
 /// A square of floor at z = 0, 12 wide.
@@ -74,6 +76,16 @@ fn perspective() -> Camera {
     }
 }
 
+/// The cut-away from the side.
+fn side() -> Camera {
+    Camera::CutAway {
+        origin: [0.0, -100.0, 2.5],
+        normal: [0.0, -1.0, 0.0],
+        up: [0.0, 0.0, 1.0],
+        half_width: 7.0,
+    }
+}
+
 #[test]
 fn heap_in_perspective_matches_reference_image() {
     let renderer = &mut lavapipe();
@@ -84,14 +96,19 @@ fn heap_in_perspective_matches_reference_image() {
 #[test]
 fn heap_from_the_side_matches_reference_image() {
     let renderer = &mut lavapipe();
-    let side = Camera::CutAway {
-        origin: [0.0, -100.0, 2.5],
-        normal: [0.0, -1.0, 0.0],
-        up: [0.0, 0.0, 1.0],
-        half_width: 7.0,
-    };
-    let img = renderer.render(&heap(side)).expect("render");
+    let img = renderer.render(&heap(side())).expect("render");
     assert_matches_reference(renderer, &img, "scene_3d_side");
+}
+
+/// wgpu's GL backend, whose GLSL cannot load a depth texture as such, draws the heap and its
+/// ambient occlusion as Vulkan does (issue 40: the renderer panicked there).
+#[test]
+fn heap_on_gl_matches_reference_images() {
+    let Some(renderer) = &mut gl() else { return };
+    for (camera, name) in [(perspective(), "scene_3d"), (side(), "scene_3d_side")] {
+        let img = renderer.render(&heap(camera)).expect("render");
+        assert_near_reference(renderer, &img, name);
+    }
 }
 
 #[test]

@@ -1,9 +1,9 @@
-//! What the golden-image tests share: the pinned CPU adapter and the comparison with a
-//! committed reference image (`TALUS_BLESS=1` rewrites it).
+//! What the golden-image tests share: the pinned CPU adapters and the comparison with a
+//! committed reference image (`TALUS_BLESS=1` rewrites it from Vulkan's).
 
 use std::path::{Path, PathBuf};
 
-use talus_render::{Backend, Label, Renderer, RendererOptions, ScaleBar};
+use talus_render::{Backend, Label, RenderError, Renderer, RendererOptions, ScaleBar};
 
 /// Largest channel difference (of 255) for two pixels to count as equal.
 const PIXEL_TOLERANCE: u8 = 8;
@@ -24,16 +24,31 @@ fn reference(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"))
 }
 
-/// Checks that `img`, rendered by `renderer`, matches the reference `name` but for at most
-/// 1 % of its pixels; with `TALUS_BLESS=1`, writes it as the reference instead.
+/// Whether the references are being rewritten (`TALUS_BLESS=1`).
+fn blessing() -> bool {
+    std::env::var_os("TALUS_BLESS").is_some_and(|v| v == "1")
+}
+
+/// Checks that `img`, rendered by `renderer` (pinned [`lavapipe`]), matches the reference
+/// `name` as [`assert_near_reference`] does; with `TALUS_BLESS=1`, writes it as the reference
+/// instead.
 pub fn assert_matches_reference(renderer: &Renderer, img: &image::RgbaImage, name: &str) {
-    let path = reference(name);
-    let bless = "regenerate it with TALUS_BLESS=1 cargo test -p talus-render --test 'golden_*'";
-    if std::env::var_os("TALUS_BLESS").is_some_and(|v| v == "1") {
+    if blessing() {
         let png = talus_render::encode_png(img).expect("encode");
-        std::fs::write(&path, png).expect("write reference");
+        std::fs::write(reference(name), png).expect("write reference");
         return;
     }
+    assert_near_reference(renderer, img, name);
+}
+
+/// Checks that `img`, rendered by `renderer`, matches the reference `name` but for at most
+/// 1 % of its pixels; never rewrites it (and, while it is rewritten, does not compare).
+pub fn assert_near_reference(renderer: &Renderer, img: &image::RgbaImage, name: &str) {
+    if blessing() {
+        return;
+    }
+    let path = reference(name);
+    let bless = "regenerate it with TALUS_BLESS=1 cargo test -p talus-render --test 'golden_*'";
     let expected = image::open(&path)
         .unwrap_or_else(|e| panic!("{}: {e}; {bless}", path.display()))
         .into_rgba8();
@@ -79,5 +94,23 @@ pub fn scale_bar() -> ScaleBar {
     ScaleBar {
         length: 2.0,
         label: "2 mm".into(),
+    }
+}
+
+/// The renderer on wgpu's GL backend, on a CPU adapter (Mesa's llvmpipe, from `libegl1
+/// libgl1-mesa-dri`, which `scripts/setup` installs); `None`, said on stderr, only where the
+/// machine offers no GL adapter.
+pub fn gl() -> Option<Renderer> {
+    let options = RendererOptions {
+        backend: Some(Backend::Gl),
+        fallback_only: true,
+    };
+    match Renderer::with_options(&options) {
+        Ok(renderer) => Some(renderer),
+        Err(RenderError::NoAdapter(why)) => {
+            eprintln!("skipped: this machine offers no GL adapter ({why})");
+            None
+        }
+        Err(e) => panic!("{e}"),
     }
 }
