@@ -128,11 +128,17 @@ pub(super) fn update(ends: &mut Ends, c: &mut Contact) -> (f64, f64) {
 }
 
 /// `trial`, of squared length `length2`, projected on the ball of radius `bound` (>= 0); the
-/// square root is taken only when it slides, which most contacts of a resting pile do not.
+/// square root is taken only when it slides with a bound, which most contacts of a resting
+/// pile do not, and a frictionless one (the push-out's, a bridge that opens) never needs.
 #[inline(always)]
 fn project<T: std::ops::Mul<f64, Output = T>>(trial: T, length2: f64, bound: f64) -> T {
     if length2 > bound * bound {
-        slide(trial, length2, bound)
+        if bound == 0.0 {
+            // what `slide` gives, zero with the trial's signs, to the bit
+            trial * 0.0
+        } else {
+            slide(trial, length2, bound)
+        }
     } else {
         trial
     }
