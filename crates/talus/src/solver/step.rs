@@ -17,14 +17,18 @@ use super::{
 };
 use crate::materials::MaterialTable;
 use crate::math::{ANG_ZERO, Vector, pose, rolling_part, rotate};
-use crate::params::{OVERLAP_TOL_REL, Params, SolverParams};
+use crate::params::{OVERLAP_TOL_REL, SolverParams};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 /// What a step reads besides the bodies.
 pub struct StepInput<'a> {
-    /// The settings: `dt`, gravity and `[solver]`.
-    pub params: &'a Params,
+    /// The time step (s).
+    pub dt: f64,
+    /// The acceleration of gravity (m/s^2).
+    pub gravity: Vector,
+    /// The `[solver]` settings.
+    pub solver: &'a SolverParams,
     /// Friction and rolling resistance of each pair of materials.
     pub materials: &'a MaterialTable,
     /// The broad phase's candidate contacts `[i, j, feature]`.
@@ -69,8 +73,8 @@ pub fn step(
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let sub_steps = sub_steps(bodies, input.params, r_min);
-    let h = input.params.dt / sub_steps as f64;
+    let sub_steps = sub_steps(bodies, input.dt, input.solver, r_min);
+    let h = input.dt / sub_steps as f64;
     let mut step = StepReport {
         converged: true,
         sub_steps,
@@ -116,8 +120,8 @@ fn scheme(solver: &SolverParams, dt: f64) -> Scheme {
 
 /// How many sub-steps the step takes: enough that no body travels more than
 /// `solver.max_step_travel` smallest grain radii (`r_min`) in one.
-fn sub_steps(bodies: &SolverBodies, params: &Params, r_min: f64) -> u32 {
-    let travel = bodies.max_speed() * params.dt / (params.solver.max_step_travel * r_min);
+fn sub_steps(bodies: &SolverBodies, dt: f64, solver: &SolverParams, r_min: f64) -> u32 {
+    let travel = bodies.max_speed() * dt / (solver.max_step_travel * r_min);
     if travel > 1.0 {
         travel.ceil().min(MAX_SUB_STEPS as f64) as u32
     } else {
@@ -141,12 +145,14 @@ fn sub_step(
     r_min: f64,
 ) -> StepReport {
     let StepInput {
-        params,
+        solver,
+        gravity,
         materials,
         candidates,
         cohesion,
+        ..
     } = *input;
-    let (dt, theta) = (h, params.solver.theta);
+    let (dt, theta) = (h, solver.theta);
     let start = bodies.vel.clone();
     let lead = (1.0 - theta) * dt;
     let x_mid: Vec<Vector> = bodies
@@ -159,7 +165,7 @@ fn sub_step(
     // a fixed grain (zero inverse mass) is not weighed
     let weighed = bodies.vel[..bodies.grains].iter_mut().zip(&bodies.inv_mass);
     for (b, _) in weighed.filter(|(_, im)| **im > 0.0) {
-        b.v += dt * params.gravity;
+        b.v += dt * gravity;
     }
     contacts.clear();
     let cohesion = Cohesion {
@@ -167,17 +173,17 @@ fn sub_step(
         share: cohesion_share,
     };
     contacts.par_extend(prepare(
-        bodies, &start, &x_mid, candidates, params, dt, materials, warm_start, &cohesion,
+        bodies, &start, &x_mid, candidates, solver, dt, materials, warm_start, &cohesion,
     ));
-    let overlap_tol = params.solver.overlap_tol.unwrap_or(OVERLAP_TOL_REL * r_min);
+    let overlap_tol = solver.overlap_tol.unwrap_or(OVERLAP_TOL_REL * r_min);
     let report = solve(
         bodies,
         contacts,
-        scheme(&params.solver, dt),
+        scheme(solver, dt),
         overlap_tol / dt,
-        params.solver.max_iter,
+        solver.max_iter,
     );
-    let push = push_out(bodies, contacts, params, dt);
+    let push = push_out(bodies, contacts, solver, dt);
 
     warm_start.clear();
     let mut max_overlap = 0.0f64;
@@ -230,11 +236,11 @@ fn end_gap(c: &Contact, vel: &[BodyVelocity], theta: f64, dt: f64) -> f64 {
 fn push_out(
     bodies: &mut SolverBodies,
     contacts: &[Contact],
-    params: &Params,
+    solver: &SolverParams,
     dt: f64,
 ) -> Option<Vec<BodyVelocity>> {
-    let theta = params.solver.theta;
-    let limit = params.solver.max_push_speed * dt;
+    let theta = solver.theta;
+    let limit = solver.max_push_speed * dt;
     let mut overlapping: Vec<Contact> = contacts
         .iter()
         .filter_map(|c| {
@@ -257,10 +263,10 @@ fn push_out(
     solve(
         bodies,
         &mut overlapping,
-        scheme(&params.solver, dt),
+        scheme(solver, dt),
         // its own bias is the overlap it removes, a part of it in this step
         f64::INFINITY,
-        params.solver.max_iter,
+        solver.max_iter,
     );
     Some(std::mem::replace(&mut bodies.vel, velocities))
 }
@@ -274,13 +280,13 @@ fn prepare<'a>(
     start: &'a [BodyVelocity],
     x_mid: &'a [Vector],
     candidates: &'a [[u32; 3]],
-    params: &Params,
+    solver: &SolverParams,
     dt: f64,
     materials: &'a MaterialTable,
     warm_start: &'a WarmStart,
     cohesion: &'a Cohesion<'a>,
 ) -> impl ParallelIterator<Item = Contact> + 'a {
-    let lead = (1.0 - params.solver.theta) * dt;
+    let lead = (1.0 - solver.theta) * dt;
     let wall_poses: Vec<_> = (bodies.grains..bodies.len())
         .map(|k| pose(x_mid[k], rotate(bodies.q[k], bodies.vel[k].w, lead)))
         .collect();

@@ -9,7 +9,9 @@ use hecs::World;
 /// Solves the contact problem of the step, integrates the bodies and writes them back.
 pub fn nscd_solve(world: &mut World, res: &mut Resources) {
     let input = StepInput {
-        params: &res.params,
+        dt: res.params.dt,
+        gravity: res.params.gravity,
+        solver: &res.params.solver,
         materials: &res.materials,
         candidates: &res.candidates,
         cohesion: &res.cohesion,
