@@ -28,8 +28,8 @@ use talus2d::hecs::{Entity, World};
 use talus2d::math::{IDENTITY, parry::shape::SharedShape};
 use talus2d::scenes::{FillError, Region, random_fill};
 use talus2d::{
-    AngularVelocity, App, Grain, GrainSpec, MaterialId, MaterialTable, Params, Position, Resources,
-    ScheduleError, SettleParams, Vector, WallShape,
+    Access, AngularVelocity, App, Data, Grain, GrainSpec, MaterialId, MaterialTable, Params,
+    Position, Resources, ScheduleError, SettleParams, Vector, WallShape,
 };
 
 /// The presets' fast solver settings at time step `dt` (s): MigFlow's displacement stopping
@@ -92,6 +92,12 @@ fn drum_rotation(drum: Entity, omega: f64) -> impl FnMut(&mut World, &mut Resour
     }
 }
 
+/// What `drum_rotation` reads and writes: it sets the drum's angular velocity from the clock.
+const DRUM_ROTATION: Access = Access {
+    reads: &[Data::Clock],
+    writes: &[Data::Walls],
+};
+
 /// A closed polyline approximating the circle of `radius` about the wall's origin.
 fn circle(radius: f64, segments: usize) -> WallShape {
     let vertices = (0..segments)
@@ -113,8 +119,12 @@ fn drum(omega: f64) -> Result<(App, MaterialId), ScheduleError> {
     materials.set_friction(sand, wall, MU_WALL);
     let mut app = App::new(params(1e-4), materials);
     let drum = app.spawn_wall(circle(DRUM_RADIUS, SEGMENTS), wall, Vector::ZERO, IDENTITY);
-    app.schedule
-        .insert_after("wall_lift", "drum_rotation", drum_rotation(drum, omega))?;
+    app.schedule.insert_after(
+        "wall_lift",
+        "drum_rotation",
+        DRUM_ROTATION,
+        drum_rotation(drum, omega),
+    )?;
     Ok((app, sand))
 }
 

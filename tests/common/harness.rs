@@ -195,7 +195,7 @@ fn spawn_anchor(app: &mut App, position: Vector, radius: f64) -> talus::hecs::En
     let heavy = app.resources.materials.add("anchor", 1e15, 0.4);
     let anchor = app.spawn_wet_grain(GrainSpec { material: heavy, ..grain_at(position, radius) });
     app.schedule
-        .insert_before("gather", "pin_anchor", move |world, res| {
+        .insert_before("gather", "pin_anchor", talus::Access { reads: &[], writes: &[talus::Data::Grains] }, move |world, res| {
             let (x, v) = world
                 .query_one_mut::<(&mut talus::Position, &mut talus::Velocity)>(anchor)
                 .unwrap();

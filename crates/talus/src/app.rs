@@ -1,4 +1,5 @@
-//! The application: a hecs world, the resources, and a schedule of named systems.
+//! The application: a hecs world, the resources, and a schedule of named systems
+//! (`schedule.rs`).
 
 use crate::components::{
     AngularVelocity, BodyId, Grain, GrainBundle, Orientation, Origin, Position, RotationLocked,
@@ -9,120 +10,9 @@ use crate::materials::MaterialId;
 use crate::math::{ANG_ZERO, IDENTITY, Rotation, Vector};
 use crate::params::SettleParams;
 use crate::resources::Resources;
-use crate::systems;
+use crate::schedule::Schedule;
 use hecs::{Entity, World};
 use std::ops::ControlFlow;
-use std::time::Instant;
-
-/// A system: a plain function of the world and the resources, run once a step.
-pub type SystemFn = Box<dyn FnMut(&mut World, &mut Resources) + Send>;
-
-/// An ordered list of named systems: the step reads like the pipeline.
-#[derive(Default)]
-pub struct Schedule {
-    systems: Vec<(String, SystemFn)>,
-}
-
-/// An error editing the schedule.
-#[derive(Debug, thiserror::Error)]
-pub enum ScheduleError {
-    /// No system has this name.
-    #[error("no system named `{0}` in the schedule")]
-    Unknown(String),
-    /// A system already has this name.
-    #[error("a system named `{0}` is already in the schedule")]
-    Duplicate(String),
-}
-
-impl Schedule {
-    /// The standard NSCD step:
-    /// `wall_lift -> lost_grains -> gather -> broad_phase -> capillary -> nscd_solve -> measure`.
-    pub fn standard() -> Self {
-        let mut s = Schedule::default();
-        s.push("wall_lift", systems::wall_lift);
-        s.push("lost_grains", systems::lost_grains);
-        s.push("gather", systems::gather);
-        s.push("broad_phase", systems::broad_phase);
-        s.push("capillary", systems::capillary);
-        s.push("nscd_solve", systems::nscd_solve);
-        s.push("measure", systems::measure);
-        s
-    }
-
-    /// The names of the systems, in the order they run.
-    pub fn names(&self) -> Vec<&str> {
-        self.systems.iter().map(|(n, _)| n.as_str()).collect()
-    }
-
-    /// Appends a system at the end.
-    pub fn push(
-        &mut self,
-        name: &str,
-        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
-    ) {
-        self.systems.push((name.to_owned(), Box::new(system)));
-    }
-
-    fn position(&self, name: &str) -> Result<usize, ScheduleError> {
-        self.systems
-            .iter()
-            .position(|(n, _)| n == name)
-            .ok_or_else(|| ScheduleError::Unknown(name.to_owned()))
-    }
-
-    fn insert(
-        &mut self,
-        at: usize,
-        name: &str,
-        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
-    ) -> Result<(), ScheduleError> {
-        if self.position(name).is_ok() {
-            return Err(ScheduleError::Duplicate(name.to_owned()));
-        }
-        self.systems.insert(at, (name.to_owned(), Box::new(system)));
-        Ok(())
-    }
-
-    /// Inserts a system just before the one called `anchor`.
-    pub fn insert_before(
-        &mut self,
-        anchor: &str,
-        name: &str,
-        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
-    ) -> Result<(), ScheduleError> {
-        let at = self.position(anchor)?;
-        self.insert(at, name, system)
-    }
-
-    /// Inserts a system just after the one called `anchor`.
-    pub fn insert_after(
-        &mut self,
-        anchor: &str,
-        name: &str,
-        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
-    ) -> Result<(), ScheduleError> {
-        let at = self.position(anchor)? + 1;
-        self.insert(at, name, system)
-    }
-
-    /// Replaces the system called `name`, keeping its place and name.
-    pub fn replace(
-        &mut self,
-        name: &str,
-        system: impl FnMut(&mut World, &mut Resources) + Send + 'static,
-    ) -> Result<(), ScheduleError> {
-        let at = self.position(name)?;
-        self.systems[at].1 = Box::new(system);
-        Ok(())
-    }
-
-    /// Removes the system called `name`.
-    pub fn remove(&mut self, name: &str) -> Result<(), ScheduleError> {
-        let at = self.position(name)?;
-        drop(self.systems.remove(at));
-        Ok(())
-    }
-}
 
 /// Where a new grain goes and how it moves.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -277,19 +167,17 @@ impl App {
     }
 
     /// Runs one time step: every system in order, each timed, with the structural changes
-    /// they requested applied after each.
+    /// they requested applied after each; then the clock counts the step.
     pub fn step(&mut self) {
         let App {
             world,
             resources,
             schedule,
         } = self;
-        for (name, system) in &mut schedule.systems {
-            let start = Instant::now();
-            system(world, resources);
+        schedule.run(world, resources, |name, world, resources, elapsed| {
             resources.commands.run_on(world);
-            resources.profile.record(name, start.elapsed());
-        }
+            resources.profile.record(name, elapsed);
+        });
         resources.clock.step += 1;
         resources.clock.time = resources.clock.step as f64 * resources.params.dt;
     }

@@ -34,11 +34,12 @@ mod params;
 mod resources;
 pub mod scenario;
 pub mod scenes;
+mod schedule;
 pub mod snapshot;
 pub mod solver;
 pub mod systems;
 
-pub use app::{App, GrainSpec, Schedule, ScheduleError, SettleError, Settled, SystemFn};
+pub use app::{App, GrainSpec, SettleError, Settled};
 pub use capillary::{BridgeVolume, CapillaryParams};
 pub use components::*;
 pub use geometry::WallShape;
@@ -48,3 +49,4 @@ pub use materials::{MaterialId, MaterialTable};
 pub use math::{AngVector, DIM, Rotation, Vector};
 pub use params::{Domain, MassModel, Params, SettleParams, SolverParams};
 pub use resources::{Clock, Profile, Resources, StepStats};
+pub use schedule::{Access, Data, Schedule, ScheduleError, SystemFn};

@@ -61,7 +61,8 @@ impl Profile {
 }
 
 /// The shared state of the systems. A system destructures the fields it uses on its first
-/// line, so that its signature shows its data.
+/// line, and declares what it reads and writes of them as [`crate::Access`], which the
+/// schedule checks.
 #[derive(Default)]
 pub struct Resources {
     /// Global parameters.
@@ -70,7 +71,7 @@ pub struct Resources {
     pub materials: MaterialTable,
     /// Simulated time.
     pub clock: Clock,
-    /// The bodies of this step as dense arrays (filled by the broad phase).
+    /// The bodies of this step as dense arrays ([`crate::Data::Bodies`], copied by `gather`).
     pub bodies: SolverBodies,
     /// The broad-phase grid.
     pub grid: CellGrid,

@@ -2,10 +2,17 @@
 
 use crate::components::Bridge;
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use crate::solver::{SolverBodies, pair_key};
 use hecs::World;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
+
+/// What [`broad_phase`] reads and writes: the candidates from the bodies, bridged pairs to their rupture distance.
+pub const BROAD_PHASE: Access = Access {
+    reads: &[Data::Bodies, Data::Bridges],
+    writes: &[Data::Candidates],
+};
 
 /// Lists in `res.candidates` every grain–grain pair and grain–wall feature whose gap is within the
 /// alert distance (the detection margin plus what the pair can close within the step) or, for

@@ -4,8 +4,15 @@
 use super::broad_phase::gap;
 use crate::components::{BodyId, Bridge, Grain, Wet};
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use crate::solver::{ContactKey, SolverBodies, pair_key};
 use hecs::{Entity, World};
+
+/// What [`capillary`] reads and writes: the bridges of the step and their cohesion, from the bodies' gaps and the last solve's impulses.
+pub const CAPILLARY: Access = Access {
+    reads: &[Data::Clock, Data::Bodies, Data::Candidates, Data::Contacts],
+    writes: &[Data::Bridges],
+};
 
 /// Breaks the bridges whose gap exceeds their rupture distance, forms a bridge between every
 /// pair of wet bodies that touch, and fills `res.cohesion` with `r_c = f_c(g^n) dt` for each

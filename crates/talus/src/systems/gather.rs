@@ -1,12 +1,19 @@
-//! `gather`: copies the bodies into the solver's dense arrays, first of the step's solve, so
-//! that every later system (the broad phase, the bridges, the solve, the measurement) reads
-//! the world as it is after the systems that move or remove bodies.
+//! `gather`: copies the grains and walls into the solver's dense arrays ([`Data::Bodies`]),
+//! which the broad phase, the bridges, the solve and the measurement read; the schedule
+//! refuses a system that changes the grains or walls between it and them.
 
 use crate::components::{GrainQuery, WallQuery};
 use crate::math::pose;
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use crate::solver::BodyVelocity;
 use hecs::World;
+
+/// What [`gather`] reads and writes: the world copied into the solver's bodies.
+pub const GATHER: Access = Access {
+    reads: &[Data::Grains, Data::Walls],
+    writes: &[Data::Bodies],
+};
 
 /// Fills `res.bodies` from the world: the grains sorted by [`BodyId`], then the walls.
 pub fn gather(world: &mut World, res: &mut Resources) {

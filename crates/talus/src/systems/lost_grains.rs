@@ -3,7 +3,14 @@
 
 use crate::components::{Grain, Position};
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use hecs::{Entity, World};
+
+/// What [`lost_grains`] reads and writes: the grains outside the domain, despawned.
+pub const LOST_GRAINS: Access = Access {
+    reads: &[Data::Grains],
+    writes: &[Data::Grains],
+};
 
 /// Despawns the grains whose centre is outside `params.domain`, counting them in
 /// `res.grains_lost`. Does nothing without a domain.

@@ -4,7 +4,20 @@ use crate::components::{AngularVelocity, Bridge, Fixed, Grain, Position, Velocit
 use crate::math::{Vector, ang_norm2};
 use crate::measure::{ContactSample, MeasureInput, MeasuredGrain, Observables, WALL};
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use hecs::World;
+
+/// What [`measure`] reads and writes: the observables of the step's end.
+pub const MEASURE: Access = Access {
+    reads: &[
+        Data::Clock,
+        Data::Grains,
+        Data::Bodies,
+        Data::Contacts,
+        Data::Bridges,
+    ],
+    writes: &[Data::Observables],
+};
 
 /// Records the grains' kinetic energy (translation and rotation) every step, and every
 /// `params.measure.interval` the whole set of [`Observables`] (angles, geometry, packing,

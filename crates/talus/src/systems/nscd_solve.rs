@@ -3,8 +3,15 @@
 
 use crate::components::{AngularVelocity, Orientation, Position, Velocity};
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use crate::solver::{SolverBodies, StepInput, step};
 use hecs::World;
+
+/// What [`nscd_solve`] reads and writes: the step solved and integrated on the bodies, written back to the grains and walls.
+pub const NSCD_SOLVE: Access = Access {
+    reads: &[Data::Bodies, Data::Candidates, Data::Bridges],
+    writes: &[Data::Bodies, Data::Grains, Data::Contacts],
+};
 
 /// Solves the contact problem of the step, integrates the bodies and writes them back.
 pub fn nscd_solve(world: &mut World, res: &mut Resources) {

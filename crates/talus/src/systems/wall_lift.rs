@@ -3,7 +3,14 @@
 use crate::components::{AngularVelocity, Grain, Motion, Orientation, Position, Velocity, Wall};
 use crate::math::{ANG_ZERO, Vector, height, pose};
 use crate::resources::Resources;
+use crate::schedule::{Access, Data};
 use hecs::{Entity, World};
+
+/// What [`wall_lift`] reads and writes: the prescribed motions' velocities for the step: of the walls and of the grains that have one.
+pub const WALL_LIFT: Access = Access {
+    reads: &[Data::Clock, Data::Walls, Data::Grains],
+    writes: &[Data::Walls, Data::Grains],
+};
 
 /// Sets the velocities of the walls and grains with a [`Motion`] for this step (none while the
 /// deposit settles) and despawns those it removes. Their positions and orientations are
