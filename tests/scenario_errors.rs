@@ -259,7 +259,7 @@ fn nonsense_is_refused_with_its_key() {
         (
             ("dim = 2", "dim = 2\ngravity = [0.0, -9.81, 0.0]".into()),
             "gravity (line 3)",
-            "invalid length 3, expected 2 components",
+            "has 3 components but dim = 2 (line 2)",
         ),
         (
             ("dim = 2", "dim = 2\ngravity = [0.0, \"down\"]".into()),
@@ -573,4 +573,196 @@ fn a_deposit_within_a_named_enclosure_fills_it() {
     let error = positions(&floor).unwrap_err();
     assert_names(&error, "grains[0].fill.within");
     assert!(error.contains("not a `cylinder`"), "{error}");
+}
+
+/// The quick 2D preset, the one a new user copies first.
+const PRESET: &str = include_str!("../assets/scenarios/quick-2d-dry.toml");
+
+/// The error of building `text` (as `bad.toml`) in the 2D build.
+fn error_of_text(text: &str) -> String {
+    match Scenario::parse(text, Path::new("bad.toml")).and_then(|s| s.build().map(drop)) {
+        Ok(()) => panic!("accepted a bad scenario:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// A radius of 1e-300 m made the preset's deposit lay out a layer of 1e298 drop sites (an
+/// allocation that aborted the process without a word): a radius below a nanometre is
+/// refused, and so is a deposit whose layer holds more grains than a scenario may.
+#[test]
+fn a_radius_below_a_nanometre_or_a_layer_of_too_many_grains_is_refused() {
+    let deposit = "radius = [0.00015, 0.0003]";
+    assert!(PRESET.contains(deposit));
+    let error = error_of_text(&PRESET.replacen(deposit, "radius = [1e-300, 1e-300]", 1));
+    assert_names(&error, "grains[0].fill.radius");
+    assert!(
+        error.contains("1e-300 m is smaller than a grain can be: at least 1e-9 m"),
+        "{error}"
+    );
+    let error = error_of("radius = 0.0003", "radius = 5e-10");
+    assert_names(&error, "grains[0].fill.grains[0].radius");
+    assert!(error.contains("smaller than a grain can be"), "{error}");
+    // a nanometre is a grain, but not four centimetres of them in one layer
+    let error = error_of_text(&PRESET.replacen(deposit, "radius = [1e-9, 1e-9]", 1));
+    assert_names(&error, "grains[0].fill.within");
+    assert!(error.contains("more than 10000000 grains"), "{error}");
+    let wide = PRESET.replacen(
+        r#"within = "enclosure","#,
+        "base = [0.0, 0.0], width = 1e300,",
+        1,
+    );
+    let error = error_of_text(&wide);
+    assert_names(&error, "grains[0].fill.width");
+    assert!(error.contains("1e300 m across holds about"), "{error}");
+}
+
+/// A domain that no grain starts in ran to its end without a word, every grain removed at the
+/// first step; one that leaves some grains out is refused at the first of them.
+#[test]
+fn grains_starting_outside_the_domain_are_refused() {
+    let at = "default_friction = 0.4\n";
+    let above = format!("{at}\n[domain]\nmin = [-1.0, 0.5]\nmax = [1.0, 1.0]\n");
+    let error = error_of(at, &above);
+    assert_names(&error, "bad.toml: domain: ");
+    assert!(
+        error.contains("every grain starts outside the domain")
+            && error.contains("grains[0]'s grain 0, at [0, 0.001], is below domain.min[1] = 0.5"),
+        "{error}"
+    );
+    let two = r#"grains = [{ position = [0.0, 0.001], radius = 0.0003 }, { position = [0.005, 0.001], radius = 0.0003 }]"#;
+    let narrow = format!("{at}\n[domain]\nmin = [-1.0, -1.0]\nmax = [0.001, 1.0]\n");
+    let text = GOOD.replacen(at, &narrow, 1).replacen(
+        r#"grains = [{ position = [0.0, 0.001], radius = 0.0003 }]"#,
+        two,
+        1,
+    );
+    let error = error_of_text(&text);
+    assert_names(&error, "grains[0].fill.grains[1]");
+    assert!(
+        error.contains("starts outside the domain (beyond domain.max[0] = 0.001)"),
+        "{error}"
+    );
+    // the preset's deposit, its domain moved above it
+    let preset = PRESET.replacen("min = [-0.2, -0.01]", "min = [-0.2, 0.5]", 1);
+    assert_names(
+        &error_of_text(&preset),
+        "bad.toml: domain: every grain starts outside",
+    );
+}
+
+/// A listed grain centred on the floor's surface, half in the wall, has no contact normal: it
+/// was taken for clear of the wall and ran on; so was a grain on an enclosure's axis wider
+/// than the enclosure.
+#[test]
+fn a_grain_centred_on_a_wall_or_wider_than_its_enclosure_is_refused() {
+    let error = error_of("position = [0.0, 0.001]", "position = [0.0, 0.0]");
+    assert_names(&error, "grains[0]");
+    assert!(
+        error.contains("the grain at [0, 0] (radius 0.0003) overlaps a wall by 3e-4 m"),
+        "{error}"
+    );
+    let list =
+        r#"fill = { kind = "list", grains = [{ position = [0.0, 0.015], radius = 0.0003 }] }"#;
+    let listed = PRESET.replacen(
+        r#"fill = { kind = "deposit", within = "enclosure", count = 2000, radius = [0.00015, 0.0003] }"#,
+        list,
+        1,
+    );
+    assert!(listed.contains(list));
+    let on_floor = listed.replacen("position = [0.0, 0.015]", "position = [0.0, 0.0]", 1);
+    let error = error_of_text(&on_floor);
+    assert_names(
+        &error,
+        "grains[0]: the grain at [0, 0] (radius 0.0003) overlaps a wall",
+    );
+    // on the axis of the enclosure, 40 mm wide, clear of the floor: 55 mm wide
+    let wide = listed.replacen(
+        "[0.0, 0.015], radius = 0.0003 }",
+        "[0.0, 0.03], radius = 0.0275 }",
+        1,
+    );
+    assert_ne!(wide, listed);
+    let error = error_of_text(&wide);
+    assert_names(
+        &error,
+        "grains[0]: the grain at [0, 0.03] (radius 0.0275) overlaps a wall by 7.5",
+    );
+}
+
+/// `dim = 3` on a 2D file is read by the 3D build, which found the first vector too short:
+/// the error says that the dimension and the vectors disagree, naming `dim` and its line.
+#[test]
+fn a_dimension_that_disagrees_with_the_vectors_is_named() {
+    let text = GOOD.replacen("dim = 2", "dim = 3", 1);
+    let error = talus3d::scenario::Scenario::parse(&text, Path::new("bad.toml"))
+        .map(drop)
+        .unwrap_err()
+        .to_string();
+    assert!(error.starts_with("bad.toml: "), "{error}");
+    assert!(
+        error.contains(
+            "has 2 components but dim = 3 (line 2): the dimension and the vectors disagree"
+        ),
+        "{error}"
+    );
+    // the 3D preset made 2D, in the 2D build
+    let three =
+        include_str!("../assets/scenarios/quick-3d-dry.toml").replacen("dim = 3", "dim = 2", 1);
+    let error = Scenario::parse(&three, Path::new("bad.toml"))
+        .map(drop)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("has 3 components but dim = 2 (line "),
+        "{error}"
+    );
+    // the file of the other dimension read by this build (the command line never does)
+    let error = Scenario::parse(
+        &three.replacen("dim = 2", "dim = 3", 1),
+        Path::new("bad.toml"),
+    )
+    .map(drop)
+    .unwrap_err()
+    .to_string();
+    assert!(
+        error.contains("has 3 components but this is the 2D build"),
+        "{error}"
+    );
+}
+
+/// A file that is not UTF-8 was refused with "stream did not contain valid UTF-8": the error
+/// names the file, the line and the column, read in-process and by the `talus` binary.
+#[test]
+fn a_file_that_is_not_utf8_is_refused_at_its_line() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenario-errors-utf8");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("latin1.toml");
+    let comment = "# kg/m^3, quartz";
+    assert!(PRESET.contains(comment));
+    let at = PRESET.find(comment).unwrap() + comment.len();
+    let line = PRESET[..at].matches('\n').count() + 1;
+    // the column of the byte after `at`, counted from 1
+    let column = at + 1 - PRESET[..at].rfind('\n').unwrap();
+    // "quartz é" in Latin-1
+    let bytes = [&PRESET.as_bytes()[..at], b" \xe9", &PRESET.as_bytes()[at..]].concat();
+    std::fs::write(&file, bytes).unwrap();
+    let expected = format!(
+        "{}: (document) (line {line}): byte 0xe9 at column {column} is not UTF-8",
+        file.display(),
+    );
+    let error = Scenario::load(&file).map(drop).unwrap_err().to_string();
+    assert!(error.starts_with(&expected), "{expected:?} not in: {error}");
+    let out = dir.join("run");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_talus"))
+        .arg("run")
+        .arg(&file)
+        .args(["--no-render", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(&format!("error: {expected}")), "{stderr}");
+    assert!(!out.exists());
 }

@@ -248,10 +248,15 @@ impl Side {
         }
         angle.extreme_deg = Some((height(top_x) - height(foot_x)).atan2(run).to_degrees());
 
-        let mut profile = vec![f64::NEG_INFINITY; (s(foot) / d_max) as usize + 1];
+        let bin = |i: u32| ((s(foot) - s(i)) / d_max) as usize;
+        // as many bins as the members span, at most their number for a pile of
+        // [`pile_grains`] (not as many as the foot is far from the axis: billions for fine
+        // grains far off it)
+        let bins = self.members(positions, pile).map(bin).max().unwrap_or(0) + 1;
+        let mut profile = vec![f64::NEG_INFINITY; bins];
         for i in self.members(positions, pile) {
-            let bin = ((s(foot) - s(i)) / d_max) as usize;
-            profile[bin] = profile[bin].max(height(positions[i as usize]) + radii[i as usize]);
+            profile[bin(i)] =
+                profile[bin(i)].max(height(positions[i as usize]) + radii[i as usize]);
         }
         let range = s_top + 0.2 * run..=s_top + 0.8 * run;
         let points: Vec<(f64, f64)> = profile

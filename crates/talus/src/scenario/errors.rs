@@ -1,6 +1,7 @@
 //! The parser's errors mapped to the key's full path and its line, with a "did you mean".
 
 use super::*;
+use crate::math::{COMPONENTS, DIM};
 use std::path::Path;
 
 /// The error of a file that is not TOML or does not fit the schema: the key's full path
@@ -32,6 +33,12 @@ pub(super) fn parse_error(
         }
         message = rest.to_owned();
     }
+    if let Some(n) = message
+        .strip_prefix("invalid length ")
+        .and_then(|m| m.strip_suffix(&format!(", expected {COMPONENTS}")))
+    {
+        message = wrong_components(text, n);
+    }
     let key = if key.is_empty() {
         "(document)".to_owned()
     } else {
@@ -57,6 +64,52 @@ pub(super) fn parse_error(
         },
         message,
     }
+}
+
+/// The message of a vector of `n` components in a build of [`DIM`]: the vectors and the
+/// file's `dim` disagree (a `dim` changed alone, or a vector of the other dimension).
+fn wrong_components(text: &str, n: &str) -> String {
+    let dim = text
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|t| t.get("dim")?.as_integer());
+    let rule = format!("a {DIM}D scenario's vectors have {DIM} components");
+    match dim {
+        Some(d) if d == DIM as i64 => {
+            let line = first_line_of(text, "dim", text.len())
+                .map_or(String::new(), |l| format!(" (line {l})"));
+            format!(
+                "has {n} components but dim = {DIM}{line}: the dimension and the vectors \
+                 disagree ({rule})"
+            )
+        }
+        _ => format!("has {n} components but this is the {DIM}D build ({rule})"),
+    }
+}
+
+/// `bytes` read from `file` as text, or the error naming the line and the column of the first
+/// byte that is not UTF-8.
+pub fn decode(bytes: Vec<u8>, file: &Path) -> Result<String, ScenarioError> {
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let at = e.utf8_error().valid_up_to();
+        let before = &bytes[..at];
+        let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+        let start = before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |k| k + 1);
+        // the text before it on its line is valid UTF-8
+        let column = String::from_utf8_lossy(&before[start..]).chars().count() + 1;
+        ScenarioError {
+            file: file.to_owned(),
+            key: format!("(document) (line {line})"),
+            message: format!(
+                "byte 0x{:02x} at column {column} is not UTF-8: save the file as UTF-8 text",
+                bytes[at]
+            ),
+        }
+    })
 }
 
 /// The line of the first line before byte `before` that sets `key` (`key = ...`) or opens

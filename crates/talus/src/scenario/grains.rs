@@ -83,6 +83,8 @@ impl Scenario {
         }
         let mut wet: Vec<WetGrain> = Vec::new();
         let mut set_sizes = Vec::with_capacity(self.grains.len());
+        // the grains that start outside the domain: how many, and the first's key and name
+        let mut outside: (usize, Option<(String, Vector, String)>) = (0, None);
         for (k, set) in self.grains.iter().enumerate() {
             if let Some(gap) = set.form_within {
                 self.non_negative(&format!("grains[{k}].form_within"), gap)?;
@@ -143,15 +145,20 @@ impl Scenario {
             }
             for (g, &(position, radius, velocity)) in grains.iter().enumerate() {
                 self.check_walls(&app, &key, position, radius)?;
+                let at = || match set.fill {
+                    FillSpec::List(_) => format!("{key}.fill.grains[{g}]"),
+                    _ => format!("{key}.fill"),
+                };
                 if let Some(other) = placed.overlapping(position, radius) {
-                    let at = match set.fill {
-                        FillSpec::List(_) => format!("{key}.fill.grains[{g}]"),
-                        _ => format!("{key}.fill"),
-                    };
                     return Err(self.error(
-                        at,
+                        at(),
                         format!("the grain at {position} (radius {radius}) overlaps {other}"),
                     ));
+                }
+                if self.domain.is_some_and(|d| !d.contains(position)) {
+                    outside.0 += 1;
+                    let name = format!("{key}'s grain {g}");
+                    outside.1.get_or_insert_with(|| (at(), position, name));
                 }
                 placed.add(position, radius, format!("{key}'s grain {g}"));
                 let spin = self.spin(&key, set, g, radius)?;
@@ -208,8 +215,46 @@ impl Scenario {
             }
             set_sizes.push(grains.len());
         }
+        self.inside_domain(outside, set_sizes.iter().sum())?;
         self.initial_bridges(&mut app, &wet, &set_sizes)?;
         Ok(app)
+    }
+
+    /// Refuses grains that start outside the `[domain]`, which the first step would remove:
+    /// `outside` holds how many of the `total` grains of the sets do, and the first's key,
+    /// position and name.
+    fn inside_domain(
+        &self,
+        outside: (usize, Option<(String, Vector, String)>),
+        total: usize,
+    ) -> Result<(), ScenarioError> {
+        let (Some(domain), (count, Some((key, x, name)))) = (&self.domain, outside) else {
+            return Ok(());
+        };
+        let axis = (0..DIM)
+            .find(|&d| !(domain.min[d]..=domain.max[d]).contains(&x[d]))
+            .unwrap_or(0);
+        let side = if x[axis] < domain.min[axis] {
+            format!("below domain.min[{axis}] = {}", domain.min[axis])
+        } else {
+            format!("beyond domain.max[{axis}] = {}", domain.max[axis])
+        };
+        if count == total {
+            return Err(self.error(
+                "domain",
+                format!(
+                    "every grain starts outside the domain, so the first step would remove \
+                     them all: {name}, at {x}, is {side}"
+                ),
+            ));
+        }
+        Err(self.error(
+            key,
+            format!(
+                "the grain at {x} starts outside the domain ({side}): the first step would \
+                 remove it ({count} of the {total} grains start outside)"
+            ),
+        ))
     }
 
     /// The index in `wet` of the grain `at = [set, index]` of `[[bridges]]` entry `b`.
@@ -367,7 +412,7 @@ impl Scenario {
                 .enumerate()
                 .map(|(k, g)| {
                     let at = format!("{key}.grains[{k}]");
-                    self.positive(&format!("{at}.radius"), g.radius)?;
+                    self.radius(&format!("{at}.radius"), g.radius)?;
                     let x = self.finite(&format!("{at}.position"), g.position)?;
                     let v = self.speed(&format!("{at}.velocity"), g.velocity)?;
                     Ok((x, g.radius, v))
@@ -424,6 +469,19 @@ impl Scenario {
                 self.positive(&format!("{key}.width"), width)?;
                 self.radius_range(&key, radius)?;
                 self.count(&key, *count)?;
+                // a layer's drop sites are laid out whole: a row (2D) or a disc (3D) of them
+                let sites = (width / (radius[0] + radius[1])).powi(DIM as i32 - 1);
+                if sites > MAX_GRAINS as f64 {
+                    let at = if within.is_some() { "within" } else { "width" };
+                    return Err(self.error(
+                        format!("{key}.{at}"),
+                        format!(
+                            "{width:e} m across holds about {sites:.1e} grains of {} to {} m a \
+                             layer, more than {MAX_GRAINS} grains ({MAX_GRAINS_WHY})",
+                            radius[0], radius[1]
+                        ),
+                    ));
+                }
                 let enclosure = Enclosure { base, width };
                 let grains = deposit(
                     enclosure,
@@ -453,7 +511,7 @@ impl Scenario {
                 spacing,
             }) => {
                 let region = region(*min, *max)?;
-                self.positive(&format!("{key}.radius"), *radius)?;
+                self.radius(&format!("{key}.radius"), *radius)?;
                 if !(spacing.is_finite() && *spacing >= 2.0 * radius) {
                     return Err(
                         self.error(format!("{key}.spacing"), "must be at least the diameter")
@@ -494,10 +552,25 @@ impl Scenario {
         }
     }
 
+    /// Checks a grain's radius: positive, and not below [`MIN_RADIUS`].
+    fn radius(&self, key: &str, r: f64) -> Result<(), ScenarioError> {
+        self.positive(key, r)?;
+        if r < MIN_RADIUS {
+            return Err(self.error(
+                key,
+                format!(
+                    "{r:e} m is smaller than a grain can be: at least {MIN_RADIUS:e} m (a \
+                     nanometre)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks a `[smallest, largest]` radius range.
     pub(super) fn radius_range(&self, key: &str, radius: &[f64; 2]) -> Result<(), ScenarioError> {
-        self.positive(&format!("{key}.radius"), radius[0])?;
-        self.positive(&format!("{key}.radius"), radius[1])?;
+        self.radius(&format!("{key}.radius"), radius[0])?;
+        self.radius(&format!("{key}.radius"), radius[1])?;
         if radius[1] < radius[0] {
             return Err(self.error(format!("{key}.radius"), "must be [smallest, largest]"));
         }

@@ -1,8 +1,10 @@
 //! Scenario files in TOML: what to simulate, read with every key checked.
 //!
 //! Unknown keys, missing keys and wrong types are refused by the parser; values out of range
-//! (a zero radius, `dt <= 0`, negative friction or rolling resistance, NaN, grains overlapping
-//! a wall) by [`Scenario::build`]. Every error names the file and the key.
+//! (a zero radius or one below a nanometre, `dt <= 0`, negative friction or rolling
+//! resistance, NaN, grains overlapping a wall or starting outside the domain) by
+//! [`Scenario::build`]. Every error names the file and the key; a file that is not UTF-8, its
+//! line.
 //!
 //! The schema is in `schema` (the types a file is read into, re-exported here), the checks
 //! of the settings in `settings`, the builders of the walls in `walls` and of the grains and
@@ -14,6 +16,7 @@ mod schema;
 mod settings;
 mod walls;
 
+pub use errors::decode;
 #[cfg(test)]
 pub(crate) use schema::with_final_values;
 pub use schema::*;
@@ -115,6 +118,11 @@ const START_OVERLAP_TOLERANCE: f64 = 1e-6;
 pub const MAX_GRAINS: usize = 10_000_000;
 const MAX_GRAINS_WHY: &str = "each grain takes about 1 kB, so that ten million fill 10 GB";
 
+/// The smallest radius a grain may have (m): a nanometre, a few atoms across; below it a
+/// grain is no grain of a granular flow, and the drop sites, the sub-steps and the profile
+/// bins of a few centimetres of them would not fit in memory.
+pub const MIN_RADIUS: f64 = 1e-9;
+
 /// The fastest a grain or a wall may start (m/s): the speed of sound in quartz is 6 km/s.
 const MAX_SPEED: f64 = 1e3;
 
@@ -127,12 +135,12 @@ const UNUSUAL_FRICTION: f64 = 2.0;
 impl Scenario {
     /// Reads and parses `file`.
     pub fn load(file: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(file).map_err(|e| ScenarioError {
+        let bytes = std::fs::read(file).map_err(|e| ScenarioError {
             file: file.to_owned(),
             key: "(file)".into(),
             message: e.to_string(),
         })?;
-        Scenario::parse(&text, file)
+        Scenario::parse(&decode(bytes, file)?, file)
     }
 
     /// Parses the text of a scenario, `file` naming it in errors.

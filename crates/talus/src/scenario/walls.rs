@@ -6,7 +6,7 @@ use crate::app::{App, GrainSpec};
 use crate::components::Fixed;
 use crate::components::{Motion, MotionPiece};
 use crate::geometry::WallShape;
-use crate::math::{DIM, IDENTITY, Vector, ang_norm2, parry, pose};
+use crate::math::{DIM, IDENTITY, Pose, UP, Vector, ang_norm2, parry, pose};
 use crate::scenes::{Region, lattice_sites, rough_layer};
 
 impl Scenario {
@@ -268,19 +268,44 @@ impl Scenario {
             .world
             .query::<(&crate::Wall, &crate::Position, &crate::Orientation)>();
         for (wall, p, q) in walls.iter() {
-            if let Some(c) = wall.shape.contact(&pose(p.0, q.0), x, r)
-                && c.gap < -START_OVERLAP_TOLERANCE * r
-            {
+            let at = pose(p.0, q.0);
+            let gap = match wall.shape.contact(&at, x, r) {
+                Some(c) => c.gap,
+                None => gap_without_normal(&wall.shape, &at, x, r),
+            };
+            if gap < -START_OVERLAP_TOLERANCE * r {
                 return Err(self.error(
                     key,
                     format!(
                         "the grain at {x} (radius {r}) overlaps a wall by {:e} m",
-                        -c.gap
+                        -gap
                     ),
                 ));
             }
         }
         Ok(())
+    }
+}
+
+/// The gap (m) between `shape` at `at` and a grain of radius `r` centred at `x` for which
+/// [`WallShape::contact`] finds no normal: a centre on the wall's surface, the grain half in
+/// the wall (a listed grain at the floor's height), or on an enclosure's axis.
+fn gap_without_normal(shape: &WallShape, at: &Pose, x: Vector, r: f64) -> f64 {
+    match shape {
+        WallShape::Enclosure {
+            radius,
+            half_height,
+        } => {
+            let local = at.inverse_transform_point(x);
+            let along = local.dot(UP);
+            if (local - along * UP).length() > 0.0 {
+                // off the axis: on the rim
+                return -r;
+            }
+            // on the axis: as far from the wall as its radius, or from its rim beyond it
+            radius.hypot((along.abs() - half_height).max(0.0)) - r
+        }
+        WallShape::Shape(_) => -r,
     }
 }
 
