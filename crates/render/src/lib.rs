@@ -20,16 +20,20 @@
 
 #![warn(missing_docs)]
 
+mod adapter;
 pub mod figure;
 mod overlay;
 pub mod palette;
+mod pipelines;
 pub mod plot;
 mod renderer;
+mod target;
 mod text;
 mod view;
 
+pub use adapter::{Backend, RendererOptions};
 pub use image::RgbaImage;
-pub use renderer::{Backend, Renderer, RendererOptions};
+pub use renderer::Renderer;
 
 /// Everything drawn in one image.
 #[derive(Clone, Debug, PartialEq)]
