@@ -40,8 +40,8 @@ pub(super) fn active_set(
     let strips = strips(bodies, contacts);
     let mut local = LocalBodies::new(bodies, contacts);
     let grains = local.grains;
-    let neighbours = ContactsOfGrains::new(grains, contacts);
     let awake = AwakeContacts::new(&strips);
+    let neighbours = ContactsOfGrains::new(grains, contacts, &awake.bit);
     let mut woke_at = local.vel[..grains].to_vec();
     let order = sweep_order(&strips);
     let threads = if m >= PARALLEL_CONTACTS {
@@ -207,7 +207,13 @@ impl AwakeContacts {
     /// load and a store.
     #[inline(always)]
     fn wake(&self, k: usize, shared: bool) {
-        let bit = self.bit[k] as usize;
+        self.wake_bit(self.bit[k], shared);
+    }
+
+    /// [`AwakeContacts::wake`] the contact of bit `bit`.
+    #[inline(always)]
+    fn wake_bit(&self, bit: u32, shared: bool) {
+        let bit = bit as usize;
         let (word, mask) = (&self.words[bit / 64], 1 << (bit % 64));
         if shared {
             word.fetch_or(mask, Relaxed);
@@ -502,9 +508,10 @@ impl<'a> StripSweep<'a> {
             if du2 > self.tol_u * self.tol_u || moved(now, then, self.radius[grain], self.tol_u) {
                 unsafe { self.woke_at.set(grain, now) };
                 woke = true;
+                let own = self.awake.bit[k];
                 for &other in self.neighbours.of(b) {
-                    if other as usize != k {
-                        self.awake.wake(other as usize, self.shared);
+                    if other != own {
+                        self.awake.wake_bit(other, self.shared);
                     }
                 }
             }
@@ -539,11 +546,13 @@ const MARGIN: f64 = 1e-9;
 /// The contacts of every grain, in compressed rows.
 struct ContactsOfGrains {
     start: Vec<u32>,
-    contacts: Vec<u32>,
+    /// Their bits in the [`AwakeContacts`], what waking them needs.
+    bits: Vec<u32>,
 }
 
 impl ContactsOfGrains {
-    fn new(grains: usize, contacts: &[Contact]) -> Self {
+    /// The contacts of the grains among `contacts`' ends, by their `bit`s.
+    fn new(grains: usize, contacts: &[Contact], bit: &[u32]) -> Self {
         let mut start = vec![0u32; grains + 1];
         let grain_ends = |c: &Contact| [c.i, c.j].into_iter().filter(|&b| (b as usize) < grains);
         for c in contacts {
@@ -558,23 +567,20 @@ impl ContactsOfGrains {
         let mut list = vec![0u32; start[grains] as usize];
         for (k, c) in contacts.iter().enumerate() {
             for b in grain_ends(c) {
-                list[fill[b as usize] as usize] = k as u32;
+                list[fill[b as usize] as usize] = bit[k];
                 fill[b as usize] += 1;
             }
         }
-        ContactsOfGrains {
-            start,
-            contacts: list,
-        }
+        ContactsOfGrains { start, bits: list }
     }
 
-    /// The contacts of body `b`: none for a wall.
+    /// The bits of the contacts of body `b`: none for a wall.
     fn of(&self, b: u32) -> &[u32] {
         let b = b as usize;
         if b + 1 >= self.start.len() {
             return &[];
         }
-        &self.contacts[self.start[b] as usize..self.start[b + 1] as usize]
+        &self.bits[self.start[b] as usize..self.start[b + 1] as usize]
     }
 }
 
