@@ -28,6 +28,12 @@ pub fn main() -> Result<()> {
         | Some(Command::Bench { threads, .. }) => *threads,
         _ => None,
     })?;
+    if matches!(
+        cli.command,
+        None | Some(Command::Run { .. } | Command::Check { .. })
+    ) {
+        crate::run::stop_runs_on_signals()?;
+    }
     match cli.command {
         None => {
             let (path, text) = DEFAULT_SCENARIO;

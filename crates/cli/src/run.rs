@@ -33,7 +33,9 @@ pub struct Outputs {
 }
 
 /// Makes SIGINT and SIGTERM stop this process's runs where they stand, their checkpoint and
-/// summary written (`output::interrupt_flag`); a second signal ends the process at once.
+/// summary written (`output::interrupt_flag`); a second signal ends the process at once. The
+/// `talus` command calls it before its runs; a program that runs scenarios through this
+/// library (the Python package) handles its signals itself, setting the interrupt flag.
 pub(crate) fn stop_runs_on_signals() -> Result<()> {
     static REGISTERED: std::sync::OnceLock<std::io::Result<()>> = std::sync::OnceLock::new();
     let registered = REGISTERED.get_or_init(|| {
@@ -151,7 +153,6 @@ pub(crate) fn simulate(
         Some(at) => Recorder::resume(out, style, renderer, scenario.clone(), at)?,
     };
     recorder.cadence = options.snapshots;
-    stop_runs_on_signals()?;
     // Kept first, so that a killed run's snapshots can still be measured.
     store::write_atomic(&out.join(measure::SCENARIO), text.as_bytes())?;
     let bar = progress_bar(

@@ -322,8 +322,10 @@ fn point_text(scenario: &Path, base: &Value, settings: &[(&Axis, &Value)]) -> Re
 }
 
 /// Sets the key at the dotted `path` of `doc` to `value`, creating missing tables and the
-/// last key (the scenario parser then judges it); returns whether the key was there.
-pub(crate) fn set(doc: &mut Value, path: &str, value: &Value) -> Result<bool, String> {
+/// last key (the scenario parser then judges it); returns whether the key was there. An
+/// integer stands for a float where the key holds one (`mu=0,1`). The Python package's
+/// `Scenario.set` edits its scenarios with it.
+pub fn set(doc: &mut Value, path: &str, value: &Value) -> Result<bool, String> {
     let parts: Vec<&str> = path.split('.').collect();
     let (last, parents) = parts.split_last().ok_or("an empty key")?;
     let mut node = doc;
