@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use talus_snapshot::run_folder;
 use talus2d::scenario::ANGLES_AGREE;
 
 use crate::engine::Scenario;
@@ -83,7 +84,7 @@ pub fn estimate(files: &[PathBuf], runs: &Path) -> Result<(f64, String)> {
     for file in files {
         let last = runs
             .join(file.file_stem().unwrap_or_default())
-            .join("summary.json");
+            .join(run_folder::SUMMARY);
         let wall = read_summary(&last).ok().and_then(|json| {
             let completed = json.get("status")? == "completed";
             let perf = json["perf"]["wall_s"].as_f64()?;
@@ -133,7 +134,7 @@ pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
             &crate::RunOptions::default(),
             crate::Start::Replace,
         )?;
-        let summary = out.join("summary.json");
+        let summary = out.join(run_folder::SUMMARY);
         let last = read_final(&summary)?;
         for (name, expected, tolerance) in expectations {
             let got = if name == ANGLES_AGREE {
@@ -255,13 +256,13 @@ mod tests {
         };
         let dir = runs.join("small-pile");
         std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("summary.json"), summary("interrupted")).unwrap();
+        std::fs::write(dir.join(run_folder::SUMMARY), summary("interrupted")).unwrap();
         let (interrupted, _) = estimate(std::slice::from_ref(&fixture), &runs).unwrap();
         assert!(
             (interrupted - from_size).abs() < 1e-12,
             "an unfinished run is no measure"
         );
-        std::fs::write(dir.join("summary.json"), summary("completed")).unwrap();
+        std::fs::write(dir.join(run_folder::SUMMARY), summary("completed")).unwrap();
         let two = [fixture.clone(), fixture];
         let (last, how) = estimate(&two, &runs).unwrap();
         assert_eq!(last, 240.0);

@@ -14,15 +14,15 @@ use crate::frames::{self, FrameStyle, Framing, Slope};
 use crate::store::{self, Stored};
 
 /// The evolution figure's file in a run folder.
-pub const EVOLUTION: &str = "figure-evolution.png";
+pub use talus_snapshot::run_folder::EVOLUTION;
 /// The final figure's file in a run folder.
-pub const FINAL: &str = "figure-final.png";
+pub use talus_snapshot::run_folder::FINAL;
 /// The times (s) of the evolution figure's panels unless told otherwise: those of the paper.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.5, 0.75, 2.0, 4.0];
 /// [`DEFAULT_TIMES`] as `--times` takes them (and its help shows them).
 pub const DEFAULT_TIMES_ARG: &str = "0,0.5,0.75,2,4";
 /// The folder of the plots in a run folder.
-pub const PLOTS: &str = "plots";
+pub use talus_snapshot::run_folder::PLOTS;
 /// Size of the plots in pixels.
 pub const PLOT_SIZE: (u32, u32) = (960, 600);
 

@@ -9,12 +9,12 @@ use anyhow::{Context, Result};
 use crate::engine::Scenario;
 use crate::store;
 
-/// The scenario's copy in a run folder.
-pub const SCENARIO: &str = "scenario.toml";
 /// The observables of every snapshot, measured again.
-pub const CSV: &str = "measure.csv";
+pub use talus_snapshot::run_folder::MEASURE_CSV as CSV;
 /// The observables of the last snapshot, measured again.
-pub const JSON: &str = "measure.json";
+pub use talus_snapshot::run_folder::MEASURE_JSON as JSON;
+/// The scenario's copy in a run folder.
+pub use talus_snapshot::run_folder::SCENARIO;
 
 /// What `talus measure` wrote.
 #[derive(Clone, Debug, PartialEq)]

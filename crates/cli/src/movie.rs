@@ -6,7 +6,7 @@ use std::process::{Command, Stdio};
 use crate::store::FRAMES;
 
 /// The movie's file in a run folder.
-pub const FILE: &str = "movie.mp4";
+pub use talus_snapshot::run_folder::MOVIE as FILE;
 /// Frames per second of the movie.
 pub const FPS: u32 = 25;
 

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use talus_render::{RenderError, Renderer};
+use talus_snapshot::run_folder;
 use talus_snapshot::{RunStatus, Snapshot};
 
 use crate::args::{RenderOptions, RunOptions};
@@ -374,7 +375,7 @@ impl Recorder {
             frame_s: self.drawing.as_secs_f64() / self.frames.max(1) as f64,
             ..Outputs::default()
         };
-        let series = dir.join("series.csv");
+        let series = dir.join(run_folder::SERIES);
         if series.is_file() {
             let last = self
                 .stored
@@ -410,12 +411,12 @@ impl Recorder {
 
 /// The data files of a run, beside its snapshots, VTK files and images.
 pub(crate) const RUN_FILES: [&str; 6] = [
-    measure::SCENARIO,
-    "series.csv",
-    "summary.json",
-    talus2d::output::CHECKPOINT,
-    measure::CSV,
-    measure::JSON,
+    run_folder::SCENARIO,
+    run_folder::SERIES,
+    run_folder::SUMMARY,
+    run_folder::CHECKPOINT,
+    run_folder::MEASURE_CSV,
+    run_folder::MEASURE_JSON,
 ];
 
 /// Whether `rundir` holds a run, finished or not.

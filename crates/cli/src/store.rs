@@ -11,10 +11,10 @@ use std::io::{Read, Write};
 use anyhow::{Context, Result, bail};
 use talus_snapshot::Snapshot;
 
-/// The snapshots' folder in a run folder.
-pub const SNAPSHOTS: &str = "snapshots";
 /// The frames' folder in a run folder.
-pub const FRAMES: &str = "frames";
+pub use talus_snapshot::run_folder::FRAMES;
+/// The snapshots' folder in a run folder.
+pub use talus_snapshot::run_folder::SNAPSHOTS;
 
 /// A stored snapshot: its number, its file and its simulated time (s).
 #[derive(Clone, Debug, PartialEq)]

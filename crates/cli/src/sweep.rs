@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use talus_render::plot::PlotAxis;
+use talus_snapshot::run_folder;
 use toml::Value;
 
 use crate::check::{final_of, number, read_summary};
@@ -173,7 +174,7 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
         let settings: Vec<_> = axes.iter().zip(point).collect();
         let text = point_text(scenario, &base, &settings)?;
         let dir = options.out.join(format!("point-{k:03}"));
-        let file = dir.join("scenario.toml");
+        let file = dir.join(run_folder::SCENARIO);
         match progress(&dir, &text) {
             Progress::Completed => {}
             Progress::Stopped => to_run.push((dir.clone(), Start::Resume)),
@@ -219,11 +220,11 @@ enum Progress {
 
 /// How far `dir` holds a run of the scenario `text`.
 fn progress(dir: &Path, text: &str) -> Progress {
-    let same = std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text);
+    let same = std::fs::read_to_string(dir.join(run_folder::SCENARIO)).is_ok_and(|t| t == text);
     if !same {
         return Progress::None;
     }
-    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    let summary = std::fs::read_to_string(dir.join(run_folder::SUMMARY)).unwrap_or_default();
     let status = serde_json::from_str::<serde_json::Value>(&summary)
         .ok()
         .and_then(|json| json.get("status").cloned());
@@ -238,7 +239,7 @@ fn progress(dir: &Path, text: &str) -> Progress {
 
 /// The results of the run in `dir`, made with `settings`.
 fn read_point(dir: &Path, settings: &[Value]) -> Result<PointResult> {
-    let summary = dir.join("summary.json");
+    let summary = dir.join(run_folder::SUMMARY);
     let json = read_summary(&summary)?;
     let last = final_of(&json, &summary)?;
     let observables = last.get("observables").cloned().unwrap_or_default();
@@ -432,7 +433,7 @@ fn run_point(exe: &Path, dir: &Path, start: Start, threads: &str) -> Result<()> 
         command.arg("--resume").arg(dir);
     } else {
         command
-            .arg(dir.join("scenario.toml"))
+            .arg(dir.join(run_folder::SCENARIO))
             .arg("--out")
             .arg(dir)
             .arg("--force");

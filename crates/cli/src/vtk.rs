@@ -14,7 +14,7 @@ use talus_snapshot::Snapshot;
 use crate::store::{self, Stored};
 
 /// The VTK files' folder in a run folder.
-pub const DIR: &str = "vtk";
+pub use talus_snapshot::run_folder::VTK as DIR;
 /// The grains' time series in a run folder.
 pub const GRAINS_PVD: &str = "grains.pvd";
 /// The contacts' time series in a run folder.

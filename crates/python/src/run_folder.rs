@@ -8,6 +8,7 @@ use pyo3::exceptions::{PyIndexError, PyKeyboardInterrupt};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use talus_cli::{RunOptions, Start};
+use talus_snapshot::run_folder as names;
 
 use crate::compute::{self, Computed, compute, guard};
 use crate::scenario::Scenario;
@@ -118,8 +119,8 @@ fn read(py: Python<'_>, folder: &Path) -> PyResult<Run> {
         )));
     }
     let scenario = Scenario::read(&scenario_file)?;
-    let series = read_series(py, &folder.join("series.csv"))?;
-    let summary_file = folder.join("summary.json");
+    let series = read_series(py, &folder.join(names::SERIES))?;
+    let summary_file = folder.join(names::SUMMARY);
     let summary = match std::fs::read_to_string(&summary_file) {
         Ok(text) => arrays::json(py, &text)?.unbind(),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => py.None(),

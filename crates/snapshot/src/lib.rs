@@ -7,6 +7,37 @@ use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
+/// The names of a run folder's files and folders, for every writer and reader of one (the
+/// engine's run loop, the command line, the Python package).
+pub mod run_folder {
+    /// The scenario the run ran, as given.
+    pub const SCENARIO: &str = "scenario.toml";
+    /// The observables at every output interval.
+    pub const SERIES: &str = "series.csv";
+    /// The run's summary: its settings, its end and its final values.
+    pub const SUMMARY: &str = "summary.json";
+    /// The checkpoint, rewritten at every output interval (`talus run --resume`).
+    pub const CHECKPOINT: &str = "checkpoint.bin";
+    /// The folder of the snapshots.
+    pub const SNAPSHOTS: &str = "snapshots";
+    /// The folder of the VTK files.
+    pub const VTK: &str = "vtk";
+    /// The folder of the frames.
+    pub const FRAMES: &str = "frames";
+    /// The folder of the plots.
+    pub const PLOTS: &str = "plots";
+    /// The time-evolution figure.
+    pub const EVOLUTION: &str = "figure-evolution.png";
+    /// The final pile's figure.
+    pub const FINAL: &str = "figure-final.png";
+    /// The movie of the frames.
+    pub const MOVIE: &str = "movie.mp4";
+    /// `talus measure`'s table, a row per snapshot.
+    pub const MEASURE_CSV: &str = "measure.csv";
+    /// `talus measure`'s last row, as JSON.
+    pub const MEASURE_JSON: &str = "measure.json";
+}
+
 /// Where a run stands, for a progress display.
 #[derive(Clone, Copy, Debug)]
 pub struct RunStatus {

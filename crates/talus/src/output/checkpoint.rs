@@ -5,8 +5,7 @@ use super::{Moment, Output, RunEnd, RunError, Summary};
 use crate::checkpoint::Checkpoint;
 use std::path::{Path, PathBuf};
 
-/// The checkpoint of a run folder, rewritten at every output interval.
-pub const CHECKPOINT: &str = "checkpoint.bin";
+pub use talus_snapshot::run_folder::CHECKPOINT;
 
 /// The writer of the checkpoint.
 pub struct Checkpoints {

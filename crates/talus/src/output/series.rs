@@ -20,8 +20,7 @@ const SERIES_HEADER: [&str; 10] = [
     "bridges",
 ];
 
-/// The file's name in the run folder.
-pub const SERIES: &str = "series.csv";
+pub use talus_snapshot::run_folder::SERIES;
 
 /// The writer of `series.csv`: a row at the start and at the end of every output interval,
 /// each flushed (a row per interval is cheap to flush, and lets a long run be watched).

@@ -159,7 +159,7 @@ impl SummaryJson {
     /// `summary.json` in the run folder `out`.
     pub fn new(out: &Path) -> SummaryJson {
         SummaryJson {
-            path: out.join("summary.json"),
+            path: out.join(talus_snapshot::run_folder::SUMMARY),
         }
     }
 }
