@@ -299,8 +299,8 @@ impl<'a> StripSweep<'a> {
     /// Sweeps until one wakes no contact, or `max_iter` sweeps, on `threads` threads of the
     /// pool (more than one only if [`StripSweep::shared`]); returns the updates and sweeps done and whether the last sweep woke any contact.
     ///
-    /// The threads take the strips up two at a time in [`sweep_order`], sweep after sweep,
-    /// with no barrier between sweeps: a strip waits only until the strips it shares grains
+    /// The threads take the strips up in [`sweep_order`], sweep after sweep, with no barrier
+    /// between sweeps: a strip waits only until the strips it shares grains
     /// with are done with what comes before it ([`StripSweep::waits_of`]), so that a sweep
     /// begins where the last one has finished. A strip of sweep `s + 2` waits until sweep
     /// `s` is done everywhere: if `s` woke no contact, the solve has ended, and sweep `s + 1`
@@ -316,12 +316,10 @@ impl<'a> StripSweep<'a> {
         let ended = AtomicU32::new(u32::MAX);
         // the last sweep known done everywhere
         let complete = AtomicU32::new(0);
-        // a ticket is a pair of strips, consecutive in the order, taken up together
-        let pairs = strips.div_ceil(2);
         let work = || {
             loop {
                 let ticket = next.fetch_add(1, Relaxed);
-                let sweep = (ticket / pairs) as u32 + 1;
+                let sweep = (ticket / strips) as u32 + 1;
                 if sweep > max_iter {
                     break;
                 }
@@ -338,35 +336,10 @@ impl<'a> StripSweep<'a> {
                         break;
                     }
                 }
-                let first = 2 * (ticket % pairs);
-                let (p, q) = (self.order[first], self.order.get(first + 1).copied());
+                let p = self.order[ticket % strips];
                 self.take_up(p, sweep);
-                let (n, w) = match q {
-                    // two strips that share no grain: their updates commute, and interleaved
-                    // the processor overlaps them, where one strip's updates wait on each
-                    // other through the grains they share. If `q` must still wait (on
-                    // another thread), `p` goes first alone.
-                    Some(q)
-                        if self.ranks[p].rank.abs_diff(self.ranks[q].rank) > 1
-                            && self.ready(q, sweep) =>
-                    {
-                        let swept = self.sweep_strips(p, q);
-                        self.done[p].store(sweep, Release);
-                        self.done[q].store(sweep, Release);
-                        swept
-                    }
-                    _ => {
-                        let (mut n, mut w) = self.sweep_strip(p);
-                        self.done[p].store(sweep, Release);
-                        if let Some(q) = q {
-                            self.take_up(q, sweep);
-                            let (n_q, w_q) = self.sweep_strip(q);
-                            self.done[q].store(sweep, Release);
-                            (n, w) = (n + n_q, w | w_q);
-                        }
-                        (n, w)
-                    }
-                };
+                let (n, w) = self.sweep_strip(p);
+                self.done[p].store(sweep, Release);
                 updates.fetch_add(n, Relaxed);
                 if w {
                     self.woken[sweep as usize % WOKEN_SLOTS].fetch_max(sweep, Relaxed);
@@ -421,12 +394,6 @@ impl<'a> StripSweep<'a> {
         std::iter::once((p, sweep - 1)).chain(before).chain(after)
     }
 
-    /// Whether strip `p` may be swept in sweep `sweep` now.
-    fn ready(&self, p: usize, sweep: u32) -> bool {
-        self.waits_of(p, sweep)
-            .all(|(q, s)| self.done[q].load(Acquire) >= s)
-    }
-
     /// Waits until strip `p` may be swept in sweep `sweep`.
     fn take_up(&self, p: usize, sweep: u32) {
         for (q, s) in self.waits_of(p, sweep) {
@@ -455,33 +422,6 @@ impl<'a> StripSweep<'a> {
             (updates, woke) = (updates + 1, woke | w);
         }
         (updates, woke)
-    }
-
-    /// [`StripSweep::sweep_strip`] on strips `p` and `q`, which share no grain, their updates
-    /// taken in turn: the same result as one strip after the other.
-    fn sweep_strips(&self, p: usize, q: usize) -> (u64, bool) {
-        let (mut slice_p, mut slice_q) = (self.lock(p), self.lock(q));
-        let (start_p, start_q) = (self.ranks[p].contacts.start, self.ranks[q].contacts.start);
-        let mut scan_p = self.awake.scan(p, &self.ranks[p]);
-        let mut scan_q = self.awake.scan(q, &self.ranks[q]);
-        let (mut updates, mut woke) = (0, false);
-        loop {
-            let (a, b) = (self.awake.next(&mut scan_p), self.awake.next(&mut scan_q));
-            if a.is_none() && b.is_none() {
-                return (updates, woke);
-            }
-            #[allow(unsafe_code)]
-            // SAFETY: as in `sweep_strip`; `p` and `q` share no grain either
-            unsafe {
-                if let Some(k) = a {
-                    woke |= self.visit(k, &mut slice_p[k - start_p]);
-                }
-                if let Some(k) = b {
-                    woke |= self.visit(k, &mut slice_q[k - start_q]);
-                }
-            }
-            updates += u64::from(a.is_some()) + u64::from(b.is_some());
-        }
     }
 
     /// Solves contact `k`, then wakes the contacts of its grains whose velocity changed
