@@ -58,7 +58,7 @@ pub(super) fn active_set(
             grains,
             neighbours: &neighbours,
             awake: &awake,
-            shared: threads > 1,
+            threads,
             tol_u: tol / dt,
             order: &order,
             done: (0..strips.len()).map(|_| AtomicU32::new(0)).collect(),
@@ -66,7 +66,7 @@ pub(super) fn active_set(
             strips: split(contacts, &strips),
             ranks: &strips,
         };
-        let (n, s, w) = sweep.run(stop.max_iter - sweeps, threads);
+        let (n, s, w) = sweep.run(stop.max_iter - sweeps);
         (updates, sweeps, woken) = (updates + n, sweeps + s, w);
         drop(sweep);
         if woken {
@@ -279,8 +279,8 @@ struct StripSweep<'a> {
     grains: usize,
     neighbours: &'a ContactsOfGrains,
     awake: &'a AwakeContacts,
-    /// Whether the strips are swept on several threads.
-    shared: bool,
+    /// The pool's threads that sweep the strips (1 below [`PARALLEL_CONTACTS`]).
+    threads: usize,
     /// `tol / dt` (m/s).
     tol_u: f64,
     ranks: &'a [Strip],
@@ -296,16 +296,16 @@ struct StripSweep<'a> {
 }
 
 impl<'a> StripSweep<'a> {
-    /// Sweeps until one wakes no contact, or `max_iter` sweeps, on `threads` threads of the
-    /// pool (more than one only if [`StripSweep::shared`]); returns the updates and sweeps done and whether the last sweep woke any contact.
+    /// Sweeps until one wakes no contact, or `max_iter` sweeps, on [`StripSweep::threads`];
+    /// returns the updates and sweeps done and whether the last sweep woke any contact.
     ///
     /// The threads take the strips up in [`sweep_order`], sweep after sweep, with no barrier
-    /// between sweeps: a strip waits only until the strips it shares grains
-    /// with are done with what comes before it ([`StripSweep::waits_of`]), so that a sweep
+    /// between sweeps: a strip waits only until the strips it shares grains with are done
+    /// with what comes before it ([`StripSweep::waits_of`]), so that a sweep
     /// begins where the last one has finished. A strip of sweep `s + 2` waits until sweep
     /// `s` is done everywhere: if `s` woke no contact, the solve has ended, and sweep `s + 1`
     /// found nothing to do.
-    fn run(&self, max_iter: u32, threads: usize) -> (u64, u32, bool) {
+    fn run(&self, max_iter: u32) -> (u64, u32, bool) {
         let strips = self.order.len();
         if strips == 0 || max_iter == 0 {
             return (0, 0, max_iter == 0);
@@ -350,9 +350,9 @@ impl<'a> StripSweep<'a> {
         // may be busy with another solve (the tests run side by side), while the tasks are
         // taken up by whichever threads are free, and one thread alone finishes the sweeps.
         // On one thread, no hand-over to the pool at all
-        if threads > 1 {
+        if self.threads > 1 {
             rayon::scope(|s| {
-                for _ in 1..threads {
+                for _ in 1..self.threads {
                     s.spawn(|_| work());
                 }
                 work();
@@ -451,7 +451,7 @@ impl<'a> StripSweep<'a> {
                 let own = self.awake.bit[k];
                 for &other in self.neighbours.of(b) {
                     if other != own {
-                        self.awake.wake_bit(other, self.shared);
+                        self.awake.wake_bit(other, self.threads > 1);
                     }
                 }
             }
