@@ -36,7 +36,10 @@ macro_rules! bench_dim {
                             $talus::solver::solve(
                                 bodies,
                                 contacts,
-                                $talus::solver::Scheme::FullSweeps { impulse_tol: 0.0 },
+                                $talus::solver::Scheme::FullSweeps {
+                                    until: $talus::solver::Settled::Impulses(0.0),
+                                    conjugate: false,
+                                },
                                 f64::INFINITY,
                                 SWEEPS,
                             )

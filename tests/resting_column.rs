@@ -5,9 +5,23 @@ in_both_dims! {
 
     #[test]
     fn column_contact_impulses_grow_by_one_weight_per_grain() {
-        let r = 3e-4;
         let mut params = Params::default();
         params.solver.tol = 1e-12;
+        column_carries_its_weights(params);
+    }
+
+    #[test]
+    fn column_contact_impulses_grow_by_one_weight_per_grain_with_nncg() {
+        let mut params = Params::default();
+        params.solver.tol = 1e-12;
+        params.solver.acceleration = talus::Acceleration::Nncg;
+        column_carries_its_weights(params);
+    }
+
+    /// Ten grains stacked on the floor, stepped to rest under `params`: each contact carries
+    /// the weight of the grains above it.
+    fn column_carries_its_weights(params: Params) {
+        let r = 3e-4;
         let mut app = app_with(0.4, params);
         add_floor(&mut app);
         let k = 10;

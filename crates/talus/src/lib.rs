@@ -47,6 +47,6 @@ pub use hecs;
 pub use invalid::Invalid;
 pub use materials::{MaterialId, MaterialTable};
 pub use math::{AngVector, DIM, Rotation, Vector};
-pub use params::{Domain, MassModel, Params, SettleParams, SolverParams};
+pub use params::{Acceleration, Domain, MassModel, Params, SettleParams, SolverParams};
 pub use resources::{Clock, Profile, Resources, StepStats};
 pub use schedule::{Access, Data, Schedule, ScheduleError, SystemFn};

@@ -49,6 +49,12 @@ pub struct SolverParams {
     /// sweep moves its end-of-step gap by more than this (MigFlow's criterion, which the
     /// presets use with 1e-3 r_min); `tol` is then not used. Default: not set.
     pub displacement_tol: Option<f64>,
+    /// An acceleration of the sweeps: `"none"` (the default) or `"nncg"`, the nonsmooth
+    /// nonlinear conjugate gradient over full sweeps of every contact (in place of the active
+    /// set where `displacement_tol` is set, which then stops the sweeps when no grain's surface
+    /// velocity changes by more than `displacement_tol / dt` over one). NNCG needs fewer
+    /// sweeps in deep piles and runs on one thread (docs/numerics.md).
+    pub acceleration: Acceleration,
     /// The largest overlap a converged step may add (m): a solve that meets `tol` or
     /// `displacement_tol` goes on sweeping while a contact's end-of-step gap, on top of the
     /// overlap it started the step with (which the push-out removes), is below
@@ -66,6 +72,17 @@ pub struct SolverParams {
     /// Largest distance a body may travel in one step, in smallest grain radii: a faster step
     /// is done as sub-steps, each with its own contact geometry. Default 0.5.
     pub max_step_travel: f64,
+}
+
+/// An acceleration of the NLGS sweeps ([`SolverParams::acceleration`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Acceleration {
+    /// Plain sweeps (the active set where `displacement_tol` is set).
+    #[default]
+    None,
+    /// The nonsmooth nonlinear conjugate gradient over full sweeps.
+    Nncg,
 }
 
 /// The default of [`SolverParams::overlap_tol`], in smallest grain radii.
@@ -101,6 +118,7 @@ impl Default for SolverParams {
             theta: 0.5,
             tol: 1e-4,
             displacement_tol: None,
+            acceleration: Acceleration::None,
             overlap_tol: None,
             max_iter: 2000,
             alert_distance: 1e-5,

@@ -3,9 +3,8 @@
 
 use super::colour::{Disjoint, Strip, neighbours_after, neighbours_before, strips, sweep_order};
 use super::local::{Ends, update};
-use super::nlgs::{SolveReport, Stop};
+use super::nlgs::{SolveReport, Stop, surface_moved};
 use super::{BodyVelocity, Contact, SolverBodies};
-use crate::math::ang_norm2;
 use std::sync::atomic::Ordering::{Acquire, Relaxed, Release};
 use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize};
 use std::sync::{Mutex, MutexGuard, PoisonError};
@@ -445,7 +444,9 @@ impl<'a> StripSweep<'a> {
             // SAFETY: as above
             unsafe { self.vel.set(grain, now) };
             let then = unsafe { self.woke_at.get(grain) };
-            if du2 > self.tol_u * self.tol_u || moved(now, then, self.radius[grain], self.tol_u) {
+            if du2 > self.tol_u * self.tol_u
+                || surface_moved(now, then, self.radius[grain], self.tol_u)
+            {
                 unsafe { self.woke_at.set(grain, now) };
                 woke = true;
                 let own = self.awake.bit[k];
@@ -459,29 +460,6 @@ impl<'a> StripSweep<'a> {
         woke
     }
 }
-
-/// Whether a grain of radius `r` whose velocity went from `then` to `now` has moved its surface
-/// by more than `tol_u`: `|dv| + r |dw| > tol_u`. The squares decide without the two square
-/// roots but within a hair of the bound (`a + b` lies between `sqrt(a^2 + b^2)` and
-/// `sqrt(2 (a^2 + b^2))`), where the sum itself decides, so that the answer is the sum's to
-/// the last bit.
-#[inline(always)]
-fn moved(now: BodyVelocity, then: BodyVelocity, r: f64, tol_u: f64) -> bool {
-    let (dv2, dw2) = ((now.v - then.v).length_squared(), ang_norm2(now.w - then.w));
-    let square = dv2 + r * r * dw2;
-    let bound2 = tol_u * tol_u;
-    if 2.0 * square < bound2 * (1.0 - MARGIN) {
-        false
-    } else if square > bound2 * (1.0 + MARGIN) {
-        true
-    } else {
-        dv2.sqrt() + r * dw2.sqrt() > tol_u
-    }
-}
-
-/// The relative margin of [`moved`]'s tests on squares, far above their rounding errors (a
-/// few units of `f64::EPSILON`).
-const MARGIN: f64 = 1e-9;
 
 /// The contacts of every grain, in compressed rows.
 struct ContactsOfGrains {
@@ -527,40 +505,6 @@ impl ContactsOfGrains {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{AngVector, Vector, uniform_sequence};
-
-    #[test]
-    fn the_wake_test_on_squares_decides_as_the_sum_of_the_norms() {
-        let mut next = uniform_sequence(3);
-        let mut vector =
-            |scale: f64| Vector::from_array(std::array::from_fn(|_| scale * (next() - 0.5)));
-        let (r, tol_u) = (1e-4, 1e-4);
-        let (mut woken, mut asleep) = (0, 0);
-        for k in 0..20_000 {
-            // velocity changes of the order of the bound, some of them right on it
-            let dv = vector(2.0 * tol_u);
-            let spin = vector(2.0 * tol_u / r);
-            #[cfg(feature = "dim2")]
-            let dw: AngVector = spin.x;
-            #[cfg(feature = "dim3")]
-            let dw: AngVector = spin;
-            let then = BodyVelocity::default();
-            let mut now = BodyVelocity { v: dv, w: dw };
-            if k % 4 == 0 {
-                // onto the bound itself: |dv| + r |dw| = tol_u up to a rounding
-                let sum = now.v.length() + r * ang_norm2(now.w).sqrt();
-                now.v *= tol_u / sum;
-                now.w *= tol_u / sum;
-            }
-            let sum = now.v.length() + r * ang_norm2(now.w).sqrt();
-            assert_eq!(moved(now, then, r, tol_u), sum > tol_u, "{now:?}");
-            if sum > tol_u { woken += 1 } else { asleep += 1 }
-        }
-        assert!(
-            woken > 1000 && asleep > 1000,
-            "{woken} woken, {asleep} asleep"
-        );
-    }
 
     #[test]
     fn a_strips_contacts_are_found_awake_in_order_and_put_to_sleep() {

@@ -16,6 +16,39 @@ pub struct Impulse {
     pub m_r: AngVector,
 }
 
+impl std::ops::Add for Impulse {
+    type Output = Impulse;
+    fn add(self, other: Impulse) -> Impulse {
+        Impulse {
+            r_n: self.r_n + other.r_n,
+            r_t: self.r_t + other.r_t,
+            m_r: self.m_r + other.m_r,
+        }
+    }
+}
+
+impl std::ops::Sub for Impulse {
+    type Output = Impulse;
+    fn sub(self, other: Impulse) -> Impulse {
+        Impulse {
+            r_n: self.r_n - other.r_n,
+            r_t: self.r_t - other.r_t,
+            m_r: self.m_r - other.m_r,
+        }
+    }
+}
+
+impl std::ops::Mul<Impulse> for f64 {
+    type Output = Impulse;
+    fn mul(self, p: Impulse) -> Impulse {
+        Impulse {
+            r_n: self * p.r_n,
+            r_t: self * p.r_t,
+            m_r: self * p.m_r,
+        }
+    }
+}
+
 /// Impulses of the previous step by [`ContactKey`], to warm-start the next one.
 pub type WarmStart = FxHashMap<ContactKey, Impulse>;
 

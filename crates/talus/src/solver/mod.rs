@@ -13,5 +13,5 @@ mod step;
 pub use active_set::PARALLEL_CONTACTS;
 pub use bodies::{BodyVelocity, SolverBodies};
 pub use contact::{Contact, ContactKey, Impulse, WarmStart, pair_key};
-pub use nlgs::{Scheme, SolveReport, solve};
+pub use nlgs::{Scheme, Settled, SolveReport, solve};
 pub use step::{StepInput, StepReport, step};

@@ -13,11 +13,12 @@
 //! kinetic energy behind.
 
 use super::{
-    BodyVelocity, Contact, ContactKey, Impulse, Scheme, SolverBodies, WarmStart, pair_key, solve,
+    BodyVelocity, Contact, ContactKey, Impulse, Scheme, Settled, SolverBodies, WarmStart, pair_key,
+    solve,
 };
 use crate::materials::MaterialTable;
 use crate::math::{ANG_ZERO, Vector, pose, rolling_part, rotate};
-use crate::params::{OVERLAP_TOL_REL, SolverParams};
+use crate::params::{Acceleration, OVERLAP_TOL_REL, SolverParams};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
@@ -104,16 +105,24 @@ pub fn step(
     step
 }
 
-/// The NLGS scheme of the settings for a step of `dt` seconds: the active set where a
-/// displacement tolerance is set, full sweeps to the impulse tolerance otherwise.
+/// The NLGS scheme of the settings for a step of `dt` seconds: without acceleration, the
+/// active set where a displacement tolerance is set; otherwise full sweeps, until no grain's
+/// surface velocity changes by more than that tolerance over `dt`, or else to the impulse
+/// tolerance.
 fn scheme(solver: &SolverParams, dt: f64) -> Scheme {
+    let conjugate = solver.acceleration == Acceleration::Nncg;
     match solver.displacement_tol {
-        Some(displacement_tol) => Scheme::ActiveSet {
+        Some(displacement_tol) if !conjugate => Scheme::ActiveSet {
             displacement_tol,
             dt,
         },
+        Some(displacement_tol) => Scheme::FullSweeps {
+            until: Settled::Surfaces(displacement_tol / dt),
+            conjugate,
+        },
         None => Scheme::FullSweeps {
-            impulse_tol: solver.tol,
+            until: Settled::Impulses(solver.tol),
+            conjugate,
         },
     }
 }
