@@ -87,7 +87,10 @@ fn unknown_key_is_named() {
 #[test]
 fn unknown_acceleration_is_named_with_the_choices() {
     let at = "default_friction = 0.4\n";
-    let error = error_of(at, &format!("{at}\n[solver]\nacceleration = \"anderson\"\n"));
+    let error = error_of(
+        at,
+        &format!("{at}\n[solver]\nacceleration = \"anderson\"\n"),
+    );
     assert_names(&error, "acceleration");
     assert!(error.contains("nncg"), "the choices not given in: {error}");
 }

@@ -1,6 +1,7 @@
 //! The figures of a run folder: `figure-evolution.png` (panels at chosen times),
-//! `figure-final.png` (the final pile with its flank lines and angles) and `plots/*.png` (the
-//! columns of `series.csv` against time).
+//! `figure-final.png` (the final pile with its flank lines and angles), `figure-fabric.png`
+//! (the rose of the contacts' orientations, [`fabric`]) and `plots/*.png` (the columns of
+//! `series.csv` against time).
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +13,9 @@ use talus_snapshot::Snapshot;
 use crate::engine::{Scenario, with_engine};
 use crate::frames::{self, FrameStyle, Framing, Slope};
 use crate::store::{self, Stored};
+
+mod fabric;
+pub use fabric::{FABRIC, FABRIC_SIZE, FabricValues, anisotropy_lines, fabric, fabric_of_run};
 
 /// The evolution figure's file in a run folder.
 pub use talus_snapshot::run_folder::EVOLUTION;

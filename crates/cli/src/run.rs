@@ -404,6 +404,9 @@ impl Recorder {
         let final_pile = dir.join(figures::FINAL);
         figures::final_pile(renderer, framing, style, &self.scenario, &last, &final_pile)?;
         outputs.figures.push(final_pile);
+        let fabric = dir.join(figures::FABRIC);
+        figures::fabric(&self.scenario, &last, &fabric)?;
+        outputs.figures.push(fabric);
         outputs.movie = movie::encode(dir);
         Ok(outputs)
     }
@@ -437,6 +440,12 @@ pub(crate) fn remove_run(rundir: &Path) -> Result<()> {
 /// Removes the images of an earlier drawing of `rundir` (frames, figures, plots, movie), so
 /// that none outlives its data.
 pub(crate) fn clear_images(rundir: &Path) -> Result<()> {
-    store::clear_images(rundir, &[figures::EVOLUTION, figures::FINAL, movie::FILE])?;
+    let images = [
+        figures::EVOLUTION,
+        figures::FINAL,
+        figures::FABRIC,
+        movie::FILE,
+    ];
+    store::clear_images(rundir, &images)?;
     figures::clear_plots(&rundir.join(figures::PLOTS))
 }

@@ -15,8 +15,8 @@
 //! - Labels and the scale bar are rasterised on the CPU after read-back with the embedded DejaVu
 //!   font, so no system font is ever needed.
 //!
-//! [`figure`] composes rendered panels into a labelled figure, [`plot`] draws line plots and
-//! [`palette`] holds the colours of the figures.
+//! [`figure`] composes rendered panels into a labelled figure, [`plot`] draws line plots,
+//! [`rose`] rose diagrams, and [`palette`] holds the colours of the figures.
 
 #![warn(missing_docs)]
 
@@ -27,6 +27,7 @@ pub mod palette;
 mod pipelines;
 pub mod plot;
 mod renderer;
+pub mod rose;
 mod target;
 mod text;
 mod view;

@@ -13,10 +13,10 @@ use image::RgbaImage;
 use crate::RenderError;
 
 /// Family name the embedded font is registered under in plotters.
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
 /// plotters looks fonts up by name; this registers DejaVu Sans once per process.
-static FONT: LazyLock<Result<(), String>> = LazyLock::new(|| {
+pub(crate) static FONT: LazyLock<Result<(), String>> = LazyLock::new(|| {
     plotters::style::register_font(FAMILY, FontStyle::Normal, dejavu::sans::regular())
         .map_err(|_| "the embedded DejaVu Sans was refused by plotters".to_string())
 });

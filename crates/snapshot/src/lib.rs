@@ -30,6 +30,8 @@ pub mod run_folder {
     pub const EVOLUTION: &str = "figure-evolution.png";
     /// The final pile's figure.
     pub const FINAL: &str = "figure-final.png";
+    /// The fabric figure: the rose of the contacts' orientations and of their mean force.
+    pub const FABRIC: &str = "figure-fabric.png";
     /// The movie of the frames.
     pub const MOVIE: &str = "movie.mp4";
     /// `talus measure`'s table, a row per snapshot.

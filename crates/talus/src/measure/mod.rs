@@ -5,7 +5,7 @@
 //! The pile axis is the vertical line through the origin (x = 0 in 2D, x = y = 0 in 3D).
 //!
 //! A contact is *force-carrying* when its normal force exceeds the caller's `threshold` (N).
-//! The network measures (coordination, fabric, force statistics) use the force-carrying
+//! The network measures (coordination, fabric, its rose, force statistics) use the force-carrying
 //! grain–grain contacts; a wall contact counts only as a support in the rattler test, and the
 //! pile itself (as in MigFlow) is made of grains with a force-carrying grain–grain contact.
 
@@ -22,6 +22,7 @@ mod network;
 mod observables;
 mod packing;
 mod pile;
+mod rose;
 #[cfg(test)]
 mod testkit;
 
@@ -36,6 +37,7 @@ pub use pile::{
     Angles, DEFAULT_SECTORS, PileGeometry, SectorAngle, Spread, pile_geometry, pile_grains,
     repose_angles,
 };
+pub use rose::{ORIENTATIONS, ROSE_BINS, Rose, RoseBin, drawn_at, orientation, rose};
 
 use crate::math::{UP, Vector, height};
 
