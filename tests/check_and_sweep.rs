@@ -105,6 +105,26 @@ fn sweep_runs_every_point_and_writes_its_table_and_plot() {
     assert_eq!(kept, written, "the point of mu = 0.2 ran again");
     let csv = std::fs::read_to_string(dir.join("swept/sweep.csv")).unwrap();
     assert!(csv.lines().nth(2).unwrap().starts_with("0.3,"), "{csv}");
+
+    // A value put back between the others: every run is found where it is, none replaced.
+    let args = [
+        "sweep",
+        "pile.toml",
+        "--set",
+        "mu=0.2,0.3,0.6",
+        "--out",
+        "swept",
+    ];
+    let (ok, text) = talus(&dir, &args);
+    assert!(ok, "{text}");
+    assert!(text.contains("3 points (3 already run)"), "{text}");
+    let csv = std::fs::read_to_string(dir.join("swept/sweep.csv")).unwrap();
+    let values: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(values, ["0.2", "0.3", "0.6"], "{csv}");
 }
 
 /// `summary.json`'s final state hash in the run folder `dir`.

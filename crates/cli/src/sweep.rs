@@ -170,10 +170,11 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
     let (mut dirs, mut to_run) = (Vec::new(), Vec::new());
+    let mut folders = PointFolders::read(&options.out)?;
     for (k, point) in grid.iter().enumerate() {
         let settings: Vec<_> = axes.iter().zip(point).collect();
         let text = point_text(scenario, &base, &settings)?;
-        let dir = options.out.join(format!("point-{k:03}"));
+        let dir = folders.take(k, &text);
         let file = dir.join(run_folder::SCENARIO);
         match progress(&dir, &text) {
             Progress::Completed => {}
@@ -205,6 +206,61 @@ pub fn sweep(scenario: &Path, axes: &[Axis], options: &SweepOptions) -> Result<S
         csv,
         plot,
     })
+}
+
+/// The point folders of a sweep's folder, and which of them the points have taken: a point
+/// takes the folder that holds its scenario, wherever it stands in the grid, so that a sweep
+/// given more values or fewer reuses every run it has and replaces none.
+struct PointFolders {
+    out: PathBuf,
+    /// Each folder `point-NNN` found, with the scenario it holds (empty if none).
+    found: Vec<(PathBuf, String)>,
+    taken: Vec<PathBuf>,
+}
+
+impl PointFolders {
+    /// The point folders in `out`.
+    fn read(out: &Path) -> Result<Self> {
+        let entries =
+            std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+        let mut found = Vec::new();
+        for entry in entries {
+            let dir = entry?.path();
+            let is_point = dir
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("point-"));
+            if is_point && dir.is_dir() {
+                let text = std::fs::read_to_string(dir.join(run_folder::SCENARIO));
+                found.push((dir, text.unwrap_or_default()));
+            }
+        }
+        found.sort();
+        Ok(PointFolders {
+            out: out.to_path_buf(),
+            found,
+            taken: Vec::new(),
+        })
+    }
+
+    /// The folder of the `k`-th point, whose scenario is `text`: the one holding it, else
+    /// `point-k` if no folder has that name, else the first free `point-NNN`.
+    fn take(&mut self, k: usize, text: &str) -> PathBuf {
+        let holding = self
+            .found
+            .iter()
+            .find(|(dir, t)| t == text && !self.taken.contains(dir));
+        let dir = match holding {
+            Some((dir, _)) => dir.clone(),
+            None => (k..)
+                .chain(0..k)
+                .map(|n| self.out.join(format!("point-{n:03}")))
+                .find(|dir| !dir.exists() && !self.taken.contains(dir))
+                .expect("a free name"),
+        };
+        self.taken.push(dir.clone());
+        dir
+    }
 }
 
 /// How far a point's folder holds the run of its scenario.
