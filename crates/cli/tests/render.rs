@@ -124,7 +124,11 @@ fn run_writes_frames_figures_and_plots_and_render_draws_them_again() {
     assert_eq!(dimensions(&out.join("figure-final.png")), size);
     assert_eq!(
         outputs.figures,
-        [evolution.clone(), out.join("figure-final.png")]
+        [
+            evolution.clone(),
+            out.join("figure-final.png"),
+            out.join(figures::FABRIC)
+        ]
     );
     // A plot for each series.csv column but time that is not NaN or 0 throughout; left and
     // right columns share theirs.
@@ -227,7 +231,7 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     let (out, scenario) = setup("cli-no-renderer", PILE_2D);
     // An earlier run's images, which must not outlive it.
     let small = options(ColorMode::Layer, (64, 48), View::Perspective, &[0.0]);
-    assert_eq!(run(&scenario, &out, &small).figures.len(), 2);
+    assert_eq!(run(&scenario, &out, &small).figures.len(), 3);
     let text = std::fs::read_to_string(&scenario).unwrap();
     let none = Err(RenderError::NoAdapter("none in this test".into()));
     let outputs = run_scenario_with(
@@ -245,7 +249,7 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     // the default keeps every fifth interval's and the end's; the figure's times are past it
     assert_eq!(snapshot_times(&out), [0.0, 0.05]);
     assert!(numbered(&out.join("frames"), "frame_", ".png").is_empty());
-    for name in [figures::EVOLUTION, figures::FINAL, "movie.mp4"] {
+    for name in [figures::EVOLUTION, figures::FINAL, figures::FABRIC, "movie.mp4"] {
         assert!(!out.join(name).exists(), "{name}");
     }
     for file in ["series.csv", "summary.json"] {
