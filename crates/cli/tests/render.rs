@@ -249,7 +249,12 @@ fn without_a_renderer_the_run_writes_its_data_and_no_images() {
     // the default keeps every fifth interval's and the end's; the figure's times are past it
     assert_eq!(snapshot_times(&out), [0.0, 0.05]);
     assert!(numbered(&out.join("frames"), "frame_", ".png").is_empty());
-    for name in [figures::EVOLUTION, figures::FINAL, figures::FABRIC, "movie.mp4"] {
+    for name in [
+        figures::EVOLUTION,
+        figures::FINAL,
+        figures::FABRIC,
+        "movie.mp4",
+    ] {
         assert!(!out.join(name).exists(), "{name}");
     }
     for file in ["series.csv", "summary.json"] {

@@ -338,11 +338,14 @@ impl<'a> StripSweep<'a> {
                 let p = self.order[ticket % strips];
                 self.take_up(p, sweep);
                 let (n, w) = self.sweep_strip(p);
-                self.done[p].store(sweep, Release);
                 updates.fetch_add(n, Relaxed);
+                // what the sweep woke is told before it is done: a thread that has seen every
+                // strip done with it and reads no wake ends its part of the solve, and the
+                // strips it took up then, waited on by the others, would never be swept
                 if w {
                     self.woken[sweep as usize % WOKEN_SLOTS].fetch_max(sweep, Relaxed);
                 }
+                self.done[p].store(sweep, Release);
             }
         };
         // tasks, not a broadcast: a broadcast waits for every thread of the pool, one of which
