@@ -123,17 +123,29 @@ pub fn panels(
         )));
     }
     let rows = charts.len().div_ceil(columns);
+    let font_px = (f64::from(h) / rows as f64 / 30.0).clamp(12.0, 32.0);
+    bitmap(size, |root| {
+        for (area, chart) in root.split_evenly((rows, columns)).iter().zip(charts) {
+            draw_chart(area, chart, font_px)?;
+        }
+        Ok(())
+    })
+}
+
+/// An image of `size` pixels, white, on which `draw` draws with plotters.
+pub(crate) fn bitmap(
+    size: (u32, u32),
+    draw: impl FnOnce(&Area) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<RgbaImage, RenderError> {
+    let (w, h) = size;
     let mut rgb = vec![0u8; 3 * w as usize * h as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        let font_px = (f64::from(h) / rows as f64 / 30.0).clamp(12.0, 32.0);
-        for (area, chart) in root.split_evenly((rows, columns)).iter().zip(charts) {
-            draw_chart(area, chart, font_px).map_err(plot_error)?;
-        }
+        draw(&root).map_err(plot_error)?;
         root.present().map_err(plot_error)?;
     }
-    let rgb = image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the plot");
+    let rgb = image::RgbImage::from_raw(w, h, rgb).expect("a buffer of the image's size");
     Ok(image::DynamicImage::ImageRgb8(rgb).into_rgba8())
 }
 
@@ -141,7 +153,8 @@ fn plot_error(e: impl std::fmt::Display) -> RenderError {
     RenderError::Plot(e.to_string())
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+/// A drawing area of [`bitmap`].
+pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// Draws `chart` into `area`, on the axes' scales.
 fn draw_chart(area: &Area, chart: &Chart, font_px: f64) -> Result<(), Box<dyn std::error::Error>> {

@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::RenderError;
-use crate::plot::{FAMILY, FONT};
+use crate::plot::{Area, FAMILY, FONT, bitmap};
 
 /// What a rose diagram draws. Angles are in radians, counterclockwise from the right of the
 /// figure; radii are dimensionless.
@@ -56,22 +56,8 @@ pub fn rose(chart: &RoseChart, size: (u32, u32)) -> Result<RgbaImage, RenderErro
             "a rose of {w}x{h} pixels: too small to draw"
         )));
     }
-    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        draw(&root, chart, size).map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
-    }
-    let rgb = image::RgbImage::from_raw(w, h, rgb).expect("buffer sized for the rose");
-    Ok(image::DynamicImage::ImageRgb8(rgb).into_rgba8())
+    bitmap(size, |root| draw(root, chart, size))
 }
-
-fn plot_error(e: impl std::fmt::Display) -> RenderError {
-    RenderError::Plot(e.to_string())
-}
-
-type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// The step of the rings: about four of them out to `r_max`, at 0.25, 0.5, 1, 2... apart.
 fn ring_step(r_max: f64) -> f64 {
