@@ -286,7 +286,7 @@ fn progress(dir: &Path, text: &str) -> Progress {
         .and_then(|json| json.get("status").cloned());
     if status.is_some_and(|s| s == "completed") {
         Progress::Completed
-    } else if dir.join(talus2d::output::CHECKPOINT).exists() {
+    } else if dir.join(run_folder::CHECKPOINT).exists() {
         Progress::Stopped
     } else {
         Progress::None
