@@ -244,7 +244,7 @@ impl PointFolders {
     }
 
     /// The folder of the `k`-th point, whose scenario is `text`: the one holding it, else
-    /// `point-k` if no folder has that name, else the first free `point-NNN`.
+    /// the first free `point-NNN` from `point-k` on.
     fn take(&mut self, k: usize, text: &str) -> PathBuf {
         let holding = self
             .found
@@ -253,7 +253,6 @@ impl PointFolders {
         let dir = match holding {
             Some((dir, _)) => dir.clone(),
             None => (k..)
-                .chain(0..k)
                 .map(|n| self.out.join(format!("point-{n:03}")))
                 .find(|dir| !dir.exists() && !self.taken.contains(dir))
                 .expect("a free name"),

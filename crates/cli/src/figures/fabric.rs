@@ -111,8 +111,7 @@ pub fn fabric(scenario: &Scenario, snapshot: &Snapshot, path: &Path) -> Result<F
         // the measurement's own threshold, selection and fabric tensor: `observe` calls these
         let fabrics = measure::fabrics(&input.contacts, &input.bridges, input.threshold);
         let rose = measure::rose(&input.contacts, input.threshold, measure::ROSE_BINS);
-        let anisotropy =
-            |f: &Option<measure::Fabric>| f.as_ref().map_or(f64::NAN, |f| f.anisotropy);
+        let anisotropy = measure::anisotropy_or_nan;
         let bridges = fabrics.bridges.as_ref().map(|f| f.anisotropy);
         let (mut sectors, mut line) = (Vec::new(), Vec::new());
         if let Some(rose) = &rose {
@@ -174,35 +173,20 @@ fn draw(drawn: &Drawn, dim: usize) -> Result<talus_render::RgbaImage> {
             v.time, v.contacts
         )
     };
-    let deg = |a: f64| a.to_radians();
     // 2D: the upper half labelled (an orientation and its opposite are one); 3D: the angle
     // from the vertical, labelled in the upper quadrants
-    let rim: Vec<(f64, String)> = if three {
-        (0..12)
-            .map(|k| {
-                let angle = 30.0 * k as f64;
-                let from_vertical = (90.0 - angle).abs();
-                let label = if angle <= 180.0 {
-                    format!("{from_vertical:.0}°")
-                } else {
-                    String::new()
-                };
-                (deg(angle), label)
-            })
-            .collect()
-    } else {
-        (0..12)
-            .map(|k| {
-                let angle = 30.0 * k as f64;
-                let label = if angle <= 180.0 {
-                    format!("{angle:.0}°")
-                } else {
-                    String::new()
-                };
-                (deg(angle), label)
-            })
-            .collect()
-    };
+    let rim: Vec<(f64, String)> = (0..12)
+        .map(|k| {
+            let angle = 30.0 * k as f64;
+            let shown = if three { (90.0 - angle).abs() } else { angle };
+            let label = if angle <= 180.0 {
+                format!("{shown:.0}°")
+            } else {
+                String::new()
+            };
+            (angle.to_radians(), label)
+        })
+        .collect();
     let mean = if drawn.mean_force.is_finite() {
         format!(", {:.3e} N", drawn.mean_force)
     } else {

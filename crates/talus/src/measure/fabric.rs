@@ -21,6 +21,11 @@ pub struct Fabric {
     pub anisotropy: f64,
 }
 
+/// The anisotropy of `fabric`, NaN without one (no normal): the observables' value.
+pub fn anisotropy_or_nan(fabric: &Option<Fabric>) -> f64 {
+    fabric.as_ref().map_or(f64::NAN, |f| f.anisotropy)
+}
+
 /// The fabric of `normals` (unit vectors; their signs do not matter); `None` for no normal.
 pub fn fabric(normals: impl IntoIterator<Item = Vector>) -> Option<Fabric> {
     let (count, sum) = normals

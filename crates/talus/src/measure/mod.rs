@@ -27,7 +27,7 @@ mod rose;
 mod testkit;
 
 pub use dim::Matrix;
-pub use fabric::{Fabric, Fabrics, fabric, fabrics};
+pub use fabric::{Fabric, Fabrics, anisotropy_or_nan, fabric, fabrics};
 pub use flank::{Flank, Flanks, flanks};
 pub use input::{MeasureInput, MeasuredGrain};
 pub use network::{Coordination, ForceStats, coordination, force_stats};

@@ -193,7 +193,7 @@ pub fn observe(
     let network = coordination(&pile, contacts, bridges, threshold);
     let forces = force_stats(contacts, threshold);
     let fabric = fabrics(contacts, bridges, threshold);
-    let anisotropy = |f: &Option<super::Fabric>| f.as_ref().map_or(nan, |f| f.anisotropy);
+    let anisotropy = super::anisotropy_or_nan;
     let angle = |a: Option<f64>| a.unwrap_or(nan);
     let probe = geometry.as_ref().map_or(nan, |g| {
         let centre = g.height / 3.0 * UP;
