@@ -92,6 +92,19 @@ fn max_overlap(app: &App) -> f64 {
     worst
 }
 
+/// Every grain's position, in id order.
+#[allow(dead_code)]
+fn grain_positions(app: &App) -> Vec<Vector> {
+    let mut grains: Vec<_> = app
+        .world
+        .query::<(&talus::BodyId, &talus::Grain, &talus::Position)>()
+        .iter()
+        .map(|(id, _, x)| (id.0, x.0))
+        .collect();
+    grains.sort_by_key(|g| g.0);
+    grains.into_iter().map(|(_, x)| x).collect()
+}
+
 /// The first grain's position and velocity.
 #[allow(dead_code)]
 fn first_grain(app: &App) -> (Vector, Vector) {

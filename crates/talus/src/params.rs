@@ -57,17 +57,17 @@ pub struct SolverParams {
     pub acceleration: Acceleration,
     /// The largest overlap a converged step may add (m): a solve that meets `tol` or
     /// `displacement_tol` goes on sweeping while a contact's end-of-step gap, on top of the
-    /// overlap it started the step with (which the push-out removes), is below
-    /// `-overlap_tol`. Default: 1e-3 of the smallest grain radius.
+    /// overlap it started the step with (which the push-out removes down to half
+    /// `overlap_tol`), is below `-overlap_tol`. Default: 1e-3 of the smallest grain radius.
     pub overlap_tol: Option<f64>,
     /// Largest number of NLGS sweeps in a step. Default 2000.
     pub max_iter: u32,
     /// Detection margin (m) added to the gap below which a pair enters the contact problem,
     /// on top of the distance the pair can close within the step. Default 1e-5 m.
     pub alert_distance: f64,
-    /// Largest speed (m/s) at which a residual overlap is pushed out: overlap left by
-    /// round-off is removed at a bounded rate so that no kinetic energy is injected into a
-    /// pile at rest. Default 1e-4 m/s.
+    /// Largest speed (m/s) at which a residual overlap is pushed out: overlap beyond a slop of
+    /// half `overlap_tol` is removed at a bounded rate, by a position correction, so that no
+    /// kinetic energy is injected into a pile at rest. Default 1e-4 m/s.
     pub max_push_speed: f64,
     /// Largest distance a body may travel in one step, in smallest grain radii: a faster step
     /// is done as sub-steps, each with its own contact geometry. Default 0.5.

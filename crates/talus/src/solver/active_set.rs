@@ -26,8 +26,7 @@ use std::sync::{Mutex, MutexGuard, PoisonError};
 /// within 0.3 s of lift. Measuring each grain's net change since it last woke its contacts
 /// catches that sum, since it is what moves their end-of-step gaps. Adding up the sizes of
 /// the corrections instead catches it sooner, but corrections that alternate in sign, as in
-/// a sliding cluster, then wake each other until `max_iter`. Either way a pile at rest still
-/// creeps at about `tol / dt` (README, deviations).
+/// a sliding cluster, then wake each other until `max_iter`.
 pub(super) fn active_set(
     bodies: &mut SolverBodies,
     contacts: &mut [Contact],

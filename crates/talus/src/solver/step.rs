@@ -10,7 +10,7 @@
 //! pseudo-velocity that removes residual overlap at most `max_push_speed`: the overlap a
 //! contact starts the step with is left out of the velocity problem (`g_m - min(g^n, 0)` in
 //! place of `g_m`) and pushed out by a position correction, so that the push-out leaves no
-//! kinetic energy behind.
+//! kinetic energy behind; an overlap within the slop ([`push_out`]) is left as it is.
 
 use super::{
     BodyVelocity, Contact, ContactKey, Impulse, Scheme, Settled, SolverBodies, WarmStart, pair_key,
@@ -192,7 +192,7 @@ fn sub_step(
         overlap_tol / dt,
         solver.max_iter,
     );
-    let push = push_out(bodies, contacts, solver, dt);
+    let push = push_out(bodies, contacts, solver, dt, overlap_tol);
 
     warm_start.clear();
     let mut max_overlap = 0.0f64;
@@ -238,24 +238,31 @@ fn end_gap(c: &Contact, vel: &[BodyVelocity], theta: f64, dt: f64) -> f64 {
     c.gap + theta * dt * c.relative_velocity(vel).dot(c.n)
 }
 
-/// The split-impulse pseudo-velocities that remove the overlap left at the end of the step,
-/// at most `max_push_speed`: a frictionless NLGS on the overlapping contacts with
-/// `g_end + dt w_n >= 0`, solved on velocities that enter the positions only. `None` when
-/// nothing overlaps.
+/// The split-impulse pseudo-velocities that remove the overlap left at the end of the step
+/// beyond the slop, half the step's `overlap_tol`, at most `max_push_speed`: a frictionless
+/// NLGS on the contacts overlapping by more than the slop, with `g_end + slop + dt w_n >= 0`,
+/// solved on velocities that enter the positions only. `None` when nothing overlaps by more.
+///
+/// An overlap within the slop is what a converged solve leaves (it may add `overlap_tol` in a
+/// step), as with Box2D's linear slop: pushing it out too only moves the grains of a pile at
+/// rest by the push-out's own error every step, which the next solve meets as new work and
+/// leaves as new velocities (the pile then never stops: `docs/numerics.md`).
 fn push_out(
     bodies: &mut SolverBodies,
     contacts: &[Contact],
     solver: &SolverParams,
     dt: f64,
+    overlap_tol: f64,
 ) -> Option<Vec<BodyVelocity>> {
     let theta = solver.theta;
     let limit = solver.max_push_speed * dt;
+    let slop = overlap_tol / 2.0;
     let mut overlapping: Vec<Contact> = contacts
         .iter()
         .filter_map(|c| {
-            let gap = end_gap(c, &bodies.vel, theta, dt);
-            (gap < 0.0).then(|| Contact {
-                bias: gap.max(-limit) / dt,
+            let excess = end_gap(c, &bodies.vel, theta, dt) + slop;
+            (excess < 0.0).then(|| Contact {
+                bias: excess.max(-limit) / dt,
                 mu: 0.0,
                 r_c: 0.0,
                 mu_r_eff: 0.0,
