@@ -66,8 +66,7 @@ pub(crate) enum Command {
     },
     /// Run scenarios and compare their final values with their [expect] tables: prints how
     /// long it should take (each scenario's last check, or its size), then a table, and fails
-    /// when any value is off. The five quick presets take about a quarter of an hour on 2
-    /// cores.
+    /// when any value is off. The five quick presets take about three minutes on 2 cores.
     Check {
         /// The scenarios. Default: every assets/scenarios/quick-*.toml with an [expect] table.
         files: Vec<PathBuf>,
@@ -77,6 +76,9 @@ pub(crate) enum Command {
         /// Worker threads. Default: all cores. Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Scenarios run at once, each on its share of the threads. Default: one per thread.
+        #[arg(long)]
+        jobs: Option<usize>,
     },
     /// Run a scenario over the grid of values of one or more keys, as parallel `talus run`
     /// processes: writes sweep.csv (a row per point) and sweep.png (the final angles). Points

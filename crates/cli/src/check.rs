@@ -115,42 +115,73 @@ pub fn estimate(files: &[PathBuf], runs: &Path) -> Result<(f64, String)> {
     Ok((total, how))
 }
 
-/// Runs each of `files` into `runs/<scenario name>` (data only) and checks its final values
-/// against its `[expect]` table: a row per expectation, in file order. A scenario without
-/// expectations, or that fails to run, is an error.
-pub fn check(files: &[PathBuf], runs: &Path) -> Result<Vec<CheckRow>> {
+/// Runs each of `files` into `runs/<scenario name>` (data only), `jobs` at once, each on its
+/// share of the pool's threads, and checks its final values against its `[expect]` table: a
+/// row per expectation, in file order. A scenario without expectations, or that fails to
+/// run, is an error. (The quick presets run faster side by side on a thread each than one
+/// after the other on two: their few thousand contacts keep two threads waiting on each
+/// other.)
+pub fn check(files: &[PathBuf], runs: &Path, jobs: usize) -> Result<Vec<CheckRow>> {
+    let mut names = std::collections::HashSet::new();
+    if let Some(file) = files.iter().find(|f| !names.insert(f.file_stem())) {
+        let folder = runs.join(file.file_stem().unwrap_or_default());
+        bail!(
+            "{}: two scenarios of this name would share {}: rename one",
+            file.display(),
+            folder.display()
+        );
+    }
+    let threads = (rayon::current_num_threads() / jobs.max(1)).max(1);
+    let pool = || {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .use_current_thread()
+            .build()
+            .context("cannot start a check's threads")
+    };
+    let checked = crate::shared::at_most(files.len(), jobs, pool, |pool, k| match pool {
+        Ok(pool) => pool.install(|| check_one(&files[k], runs)),
+        Err(e) => Err(anyhow::anyhow!("{e:#}")),
+    });
     let mut rows = Vec::new();
-    for file in files {
-        let text = crate::shared::read(file)?;
-        let expectations = Scenario::parse(file, &text)?.expectations()?;
-        if expectations.is_empty() {
-            bail!("{}: expect: no [expect] table to check", file.display());
-        }
-        let out = runs.join(file.file_stem().unwrap_or_default());
-        crate::run_data(
-            file,
-            &text,
-            &out,
-            &crate::RunOptions::default(),
-            crate::Start::Replace,
-        )?;
-        let summary = out.join(run_folder::SUMMARY);
-        let last = read_final(&summary)?;
-        for (name, expected, tolerance) in expectations {
-            let got = if name == ANGLES_AGREE {
-                let left = number(&last, &summary, "angle_left_fit_deg")?;
-                (left - number(&last, &summary, "angle_right_fit_deg")?).abs()
-            } else {
-                number(&last, &summary, name)?
-            };
-            rows.push(CheckRow {
-                scenario: file.clone(),
-                quantity: name.to_owned(),
-                expected,
-                tolerance,
-                got,
-            });
-        }
+    for file_rows in checked {
+        rows.extend(file_rows?);
+    }
+    Ok(rows)
+}
+
+/// [`check`]'s rows of one scenario `file`, run into `runs/<scenario name>`.
+fn check_one(file: &Path, runs: &Path) -> Result<Vec<CheckRow>> {
+    let text = crate::shared::read(file)?;
+    let expectations = Scenario::parse(file, &text)?.expectations()?;
+    if expectations.is_empty() {
+        bail!("{}: expect: no [expect] table to check", file.display());
+    }
+    let out = runs.join(file.file_stem().unwrap_or_default());
+    crate::run_data(
+        file,
+        &text,
+        &out,
+        &crate::RunOptions::default(),
+        crate::Start::Replace,
+    )?;
+    let summary = out.join(run_folder::SUMMARY);
+    let last = read_final(&summary)?;
+    let mut rows = Vec::new();
+    for (name, expected, tolerance) in expectations {
+        let got = if name == ANGLES_AGREE {
+            let left = number(&last, &summary, "angle_left_fit_deg")?;
+            (left - number(&last, &summary, "angle_right_fit_deg")?).abs()
+        } else {
+            number(&last, &summary, name)?
+        };
+        rows.push(CheckRow {
+            scenario: file.to_owned(),
+            quantity: name.to_owned(),
+            expected,
+            tolerance,
+            got,
+        });
     }
     Ok(rows)
 }

@@ -72,20 +72,25 @@ pub fn main() -> Result<()> {
                 Ok(())
             }
         }
-        Some(Command::Check { files, out, .. }) => {
+        Some(Command::Check {
+            files, out, jobs, ..
+        }) => {
             let files = if files.is_empty() {
                 check::default_scenarios(Path::new(check::SCENARIOS))?
             } else {
                 files
             };
+            let jobs = jobs.unwrap_or_else(rayon::current_num_threads).max(1);
+            // the runs' times added up, shared among the jobs
             let (estimate, how) = check::estimate(&files, &out)?;
+            let at_once = jobs.min(files.len()).max(1) as f64;
             let plural = if files.len() == 1 { "" } else { "s" };
             println!(
                 "checking {} scenario{plural}: about {:.0} min ({how})",
                 files.len(),
-                (estimate / 60.0).ceil()
+                (estimate / at_once / 60.0).ceil()
             );
-            let rows = check::check(&files, &out)?;
+            let rows = check::check(&files, &out, jobs)?;
             print!("{}", check::table(&rows));
             let failed = rows.iter().filter(|r| !r.passed()).count();
             if failed > 0 {

@@ -6,8 +6,6 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use talus_render::plot::PlotAxis;
@@ -440,27 +438,21 @@ fn run_points(dirs: &[(PathBuf, Start)], options: &SweepOptions) -> Result<()> {
         dirs.len() as u64,
         "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} points (eta {eta})",
     );
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<()>>>> = Mutex::new(dirs.iter().map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((dir, start)) = dirs.get(k) else {
-                        break;
-                    };
-                    let result = run_point(&options.exe, dir, *start, &threads);
-                    results.lock().expect("no worker panics")[k] = Some(result);
-                    bar.inc(1);
-                }
-            });
-        }
-    });
+    let results = crate::shared::at_most(
+        dirs.len(),
+        jobs,
+        || (),
+        |_, k| {
+            let (dir, start) = &dirs[k];
+            let result = run_point(&options.exe, dir, *start, &threads);
+            bar.inc(1);
+            result
+        },
+    );
     bar.finish_and_clear();
     let mut failures = String::new();
-    for result in results.into_inner().expect("no worker panics") {
-        if let Err(e) = result.expect("every point ran") {
+    for result in results {
+        if let Err(e) = result {
             writeln!(failures, "{e:#}").expect("writing to a String");
         }
     }

@@ -23,7 +23,7 @@ fn scenario(name: &str, failing: bool) -> PathBuf {
 }
 
 fn run(file: &Path) -> Vec<CheckRow> {
-    check(&[file.to_owned()], &file.with_file_name("runs")).unwrap()
+    check(&[file.to_owned()], &file.with_file_name("runs"), 1).unwrap()
 }
 
 #[test]
@@ -66,11 +66,33 @@ fn a_value_off_its_expectation_fails_and_the_others_pass() {
 }
 
 #[test]
+fn scenarios_checked_two_at_once_give_the_rows_of_one_at_a_time() {
+    let first = scenario("check-jobs", false);
+    // the other scenario beside it, its expected height off
+    let second = first.with_file_name("off.toml");
+    std::fs::rename(scenario("check-jobs-off", true), &second).unwrap();
+    let files = [first.clone(), second.clone()];
+    let runs = first.with_file_name("runs");
+    let at_once = check(&files, &runs, 2).unwrap();
+    let one_by_one: Vec<CheckRow> = [
+        check(std::slice::from_ref(&first), &runs, 1),
+        check(&[second], &runs, 1),
+    ]
+    .into_iter()
+    .flat_map(Result::unwrap)
+    .collect();
+    assert_eq!(at_once, one_by_one);
+    assert_eq!(at_once.iter().filter(|r| !r.passed()).count(), 1);
+    let twice = check(&[first.clone(), first], &runs, 2).unwrap_err();
+    assert!(format!("{twice:#}").contains("would share"), "{twice:#}");
+}
+
+#[test]
 fn a_scenario_without_expectations_or_a_folder_without_any_is_an_error() {
     let file = scenario("check-none", false);
     let text = std::fs::read_to_string(&file).unwrap();
     std::fs::write(&file, text.split("[expect]").next().unwrap()).unwrap();
-    let error = check(std::slice::from_ref(&file), &file.with_file_name("runs")).unwrap_err();
+    let error = check(std::slice::from_ref(&file), &file.with_file_name("runs"), 1).unwrap_err();
     assert!(
         format!("{error:#}").contains("no [expect] table"),
         "{error:#}"

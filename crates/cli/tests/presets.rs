@@ -16,7 +16,7 @@ fn meets_its_expectations(name: &str) {
         "{name} has no [expect] table"
     );
     let runs = Path::new(env!("CARGO_TARGET_TMPDIR")).join("presets");
-    let rows = check(&[file], &runs).unwrap();
+    let rows = check(&[file], &runs, 1).unwrap();
     println!("{}", table(&rows));
     assert!(rows.iter().all(CheckRow::passed), "{}", table(&rows));
 }
