@@ -38,12 +38,12 @@ fill = {{ kind = "list", grains = [{{ position = {c}, radius = {R} }}] }}
             .unwrap()
             .build()
             .unwrap();
-        let start: Vec<(u32, Vector)> = positions(&app);
+        let start: Vec<(u32, Vector)> = grain_positions(&app);
         let dt = app.resources.params.dt;
         for _ in 0..10_000 {
             app.step();
         }
-        let now = positions(&app);
+        let now = grain_positions(&app);
         assert_eq!(now[..2], start[..2], "the fixed grains moved");
         assert!(now[2].1.distance(start[2].1) < 1e-3 * R, "the grain left the hollow: {:?}", now[2]);
         let mass = app
@@ -113,7 +113,7 @@ fill = {{ kind = "list", grains = [{{ position = {b}, radius = {R} }}] }}
             resumed.step();
         }
         assert_eq!(state_bits(&resumed), state_bits(&app), "resumed from the checkpoint");
-        let now = positions(&app);
+        let now = grain_positions(&app);
         let moved = V * 0.05;
         assert!((now[0].1.x - moved).abs() < 1e-12, "the kinematic grain at {:?}", now[0]);
         let pushed = app
@@ -156,7 +156,7 @@ fill = {{ kind = "lattice", min = {low}, max = {high}, radius = {R}, spacing = {
             .unwrap()
             .build()
             .unwrap();
-        let start = positions(&app);
+        let start = grain_positions(&app);
         let fixed: Vec<u32> = app
             .world
             .query::<(&talus::BodyId, &talus::Fixed)>()
@@ -175,7 +175,7 @@ fill = {{ kind = "lattice", min = {low}, max = {high}, radius = {R}, spacing = {
         for _ in 0..1000 {
             app.step();
         }
-        for (before, now) in start.iter().zip(positions(&app)) {
+        for (before, now) in start.iter().zip(grain_positions(&app)) {
             let moved = before.1.distance(now.1);
             if bottom.contains(&before.0) {
                 assert_eq!(moved, 0.0, "a glued grain moved");
@@ -183,17 +183,5 @@ fill = {{ kind = "lattice", min = {low}, max = {high}, radius = {R}, spacing = {
                 assert!(moved > 0.1 * R, "grain {} moved {moved} m", before.0);
             }
         }
-    }
-
-    /// The grains' ids and positions, in id order.
-    fn positions(app: &talus::App) -> Vec<(u32, Vector)> {
-        let mut found: Vec<(u32, Vector)> = app
-            .world
-            .query::<(&talus::BodyId, &talus::Grain, &talus::Position)>()
-            .iter()
-            .map(|(id, _, x)| (id.0, x.0))
-            .collect();
-        found.sort_by_key(|g| g.0);
-        found
     }
 }

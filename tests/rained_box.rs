@@ -57,7 +57,7 @@ in_both_dims! {
         let drift = start
             .iter()
             .zip(grain_positions(&app))
-            .map(|(a, b)| a.distance(b))
+            .map(|((_, a), (_, b))| a.distance(b))
             .fold(0.0, f64::max);
         assert!(rms_speed <= 1e-5, "root-mean-square speed {rms_speed:e} m/s at rest");
         assert!(drift <= 1e-2 * r_min, "a grain drifted {:e} r_min in 0.5 s", drift / r_min);

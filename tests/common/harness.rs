@@ -92,9 +92,9 @@ fn max_overlap(app: &App) -> f64 {
     worst
 }
 
-/// Every grain's position, in id order.
+/// Every grain's id and position, in id order.
 #[allow(dead_code)]
-fn grain_positions(app: &App) -> Vec<Vector> {
+fn grain_positions(app: &App) -> Vec<(u32, Vector)> {
     let mut grains: Vec<_> = app
         .world
         .query::<(&talus::BodyId, &talus::Grain, &talus::Position)>()
@@ -102,7 +102,7 @@ fn grain_positions(app: &App) -> Vec<Vector> {
         .map(|(id, _, x)| (id.0, x.0))
         .collect();
     grains.sort_by_key(|g| g.0);
-    grains.into_iter().map(|(_, x)| x).collect()
+    grains
 }
 
 /// The first grain's position and velocity.
